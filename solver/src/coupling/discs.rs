@@ -12,6 +12,12 @@
 //! torques likewise with [`UnitSystem::torque_to_si`]. Positions x_lattice = x/Δx (the domain
 //! spans [0, nx Δx] × [0, ny Δx], node centres at (i + ½) Δx), velocities u Δt/Δx, angular
 //! velocities ω Δt.
+//!
+//! The fluid inside a disc (cells with B = 1) is relaxed to the solid velocity every step, so it
+//! moves with the disc (its momentum is within 0.5 % of ρ_f V U for a disc accelerated through
+//! fluid at rest) and the hydrodynamic force includes the rate of change of its momentum. As in
+//! the seed paper's Eq. 12 no internal-fluid correction is made: in transients a disc behaves
+//! as if its mass were m + ρ_f V; terminal states are unaffected.
 
 use super::psm::{PartiallySaturatedCells, PsmParams, SolidDisc};
 use crate::fluid::{Divergence, Fluid};

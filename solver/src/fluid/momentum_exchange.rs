@@ -63,3 +63,22 @@ impl SurfaceLinks {
         [fx, fy]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_link_hands_the_solid_both_populations_momentum() {
+        let layout = Layout::new(4, 4);
+        // Solid node (1, 1), receiver (2, 1): the link along e_1 = (1, 0).
+        let cut = [CutLink { solid: [1, 1], receiver: [2, 1], dir: 1, q: 0.5 }];
+        let links = SurfaceLinks::new(&layout, &cut);
+        let mut f = vec![0.0f64; layout.len()];
+        f[layout.at(1, layout.node(1, 1))] = 0.3; // bounced back into the fluid along +x
+        f[layout.at(3, layout.node(2, 1))] = 0.2; // went into the wall along −x
+        let force = links.force(&f);
+        assert_eq!(force, [-0.5, 0.0]);
+        assert_eq!(links.len(), 1);
+    }
+}

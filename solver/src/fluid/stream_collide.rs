@@ -2,18 +2,22 @@
 //! source buffer, collides, and writes the destination buffer. Boundaries are not handled here:
 //! their rules fill the source buffer's halo and solid nodes before the kernel runs.
 //!
-//! What makes it fast (each point measured on the development machine; the record is the
-//! performance section of `reports/README.md`):
-//! - Nodes go in blocks of one cache line per population ([`lanes`]): the nine pulled populations of a block are copied into a
-//!   local `[[T; L]; Q]`, the operator runs lane by lane on those locals, and the block is
-//!   written back. Locals cannot alias the buffers, so LLVM vectorises the collision with one
-//!   register per population; a plain node-by-node loop over raw pointers stays scalar.
+//! What makes it fast (each point measured on the development machine, against the previous
+//! node-by-node kernel; the record is the performance section of `reports/README.md`):
+//! - Nodes go in blocks of one vector register per population (8 f64 or 16 f32 with AVX-512,
+//!   4 or 8 with AVX2, 4 f32 with SSE2): the nine pulled populations of a block are copied into
+//!   a local `[[T; W]; Q]`, the operator runs lane by lane on those locals, and the block is
+//!   written back. Locals cannot alias the buffers, so LLVM vectorises the collision; a
+//!   node-by-node loop over raw pointers stays scalar. Blocks of two registers per population
+//!   spill (AVX2 f64 with 8 lanes ran at 2/3 the speed of 4 lanes). The baseline f64 instance
+//!   stays node by node, where LLVM's own packing was the fastest.
 //! - The kernel is compiled for AVX-512, AVX2 + FMA and the baseline instruction set, chosen
 //!   once at run time ([`Isa::detect`]). Rust never contracts `a * b + c` into an FMA, and
-//!   vector division is exact, so every path gives bitwise the same populations.
+//!   vector division is exact, so every instance gives bitwise the same populations.
 //! - Domains larger than the caches are written with non-temporal stores ([`Stores`]): the
 //!   destination lines are not read before being overwritten (no write-allocate traffic), which
-//!   takes a step from 216 to 144 bytes per node in f64.
+//!   takes a step from 216 to 144 bytes per node in f64. Blocks are gathered into whole cache
+//!   lines before they are streamed ([`BLOCK_BYTES`]).
 //! - Rows are split across rayon tasks of about 16 k nodes; nothing is allocated and no index
 //!   is bounds-checked inside a step.
 
@@ -24,12 +28,12 @@ use crate::real::Real;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 
-/// Bytes of one population in a block of nodes: a cache line, so that a non-temporal block
-/// store fills whole lines (half lines, as 8 f32 gave, made streaming stores 3× slower than
-/// ordinary ones). 8 nodes in f64, 16 in f32: one AVX-512 register per population.
+/// Bytes of one population written at once by non-temporal stores: a whole cache line
+/// (streaming half lines of the nine planes in turn made the step 3× slower than ordinary
+/// stores).
 pub const BLOCK_BYTES: usize = 64;
 
-/// Nodes per block for precision `T`.
+/// Nodes per streamed cache line for precision `T` (8 in f64, 16 in f32).
 pub const fn lanes<T>() -> usize {
     BLOCK_BYTES / std::mem::size_of::<T>()
 }
@@ -124,16 +128,20 @@ pub struct KernelConfig {
 
 impl KernelConfig {
     /// The widest instruction set available, non-temporal stores when the two buffers exceed
-    /// [`NON_TEMPORAL_MIN_BYTES`], and tasks of about 16 k nodes.
+    /// [`NON_TEMPORAL_MIN_BYTES`] (and the instance has them), and tasks of about 16 k nodes.
     pub fn auto<T: Real>(layout: &Layout) -> Self {
+        let isa = Isa::detect();
         let bytes = 2 * layout.len() * std::mem::size_of::<T>();
-        let stores = if cfg!(target_arch = "x86_64") && bytes > NON_TEMPORAL_MIN_BYTES {
-            Stores::NonTemporal
-        } else {
-            Stores::Cached
-        };
-        Self { isa: Isa::detect(), stores, rows_per_task: (16_384 / layout.nx.max(1)).clamp(1, 64) }
+        let stores =
+            if streams::<T>(isa) && bytes > NON_TEMPORAL_MIN_BYTES { Stores::NonTemporal } else { Stores::Cached };
+        Self { isa, stores, rows_per_task: (16_384 / layout.nx.max(1)).clamp(1, 64) }
     }
+}
+
+/// Whether the `isa` instance for precision `T` writes with non-temporal stores when asked:
+/// x86-64 only, and not the baseline f64 instance (node by node, see `row_by_node`).
+fn streams<T>(isa: Isa) -> bool {
+    cfg!(target_arch = "x86_64") && !(isa == Isa::Baseline && std::mem::size_of::<T>() == 8)
 }
 
 /// A raw pointer shared by the row tasks; each task writes disjoint rows of the destination.
@@ -178,8 +186,8 @@ pub fn stream_collide_with<T: Real, C: Collide<T>, const FORCED: bool>(
         *o = (i * layout.plane) as isize - (E[i][0] as isize + E[i][1] as isize * layout.sx as isize);
     }
     // Non-temporal blocks need every plane to start at the same offset within a cache line.
-    let nt = cfg!(target_arch = "x86_64")
-        && config.stores == Stores::NonTemporal
+    let nt = config.stores == Stores::NonTemporal
+        && streams::<T>(config.isa)
         && (layout.plane * std::mem::size_of::<T>()).is_multiple_of(BLOCK_BYTES)
         && matches!(std::mem::size_of::<T>(), 4 | 8);
     let kernel = Kernel {
@@ -287,7 +295,8 @@ impl<T: Real> Kernel<T> {
                 (true, _) => self.row::<C, FORCED, ISA, NT, 16, 4>(op, y),
                 (false, AVX512) => self.row::<C, FORCED, ISA, NT, 8, 8>(op, y),
                 (false, AVX2) => self.row::<C, FORCED, ISA, NT, 8, 4>(op, y),
-                (false, _) => self.row::<C, FORCED, ISA, NT, 8, 1>(op, y),
+                // `stream_collide_with` never asks for non-temporal stores here.
+                (false, _) => self.row_by_node::<C, FORCED>(op, y),
             };
             if !ok && first.is_none() {
                 first = Some(y);
@@ -387,6 +396,19 @@ impl<T: Real> Kernel<T> {
             }
         }
         (out, good.iter().fold(true, |a, &b| a & b))
+    }
+
+    /// One row node by node, with ordinary stores: the baseline f64 instance, where LLVM's own
+    /// two-wide packing of this loop beat every explicit block width (1 and 2 ran at half
+    /// speed, and gathering single nodes into streamed lines was slower than ordinary stores).
+    #[inline(always)]
+    unsafe fn row_by_node<C: Collide<T>, const FORCED: bool>(&self, op: &C, y: usize) -> bool {
+        let start = self.layout.node(0, y as isize);
+        let mut ok = true;
+        for n in start..start + self.layout.nx {
+            ok &= self.node::<C, FORCED>(op, n);
+        }
+        ok
     }
 
     /// One node (row ends and alignment prologues); false when it is bad.

@@ -93,35 +93,21 @@ impl StreamArrays {
 }
 
 /// `b = a`, written with explicit vector loads and stores so that it cannot become a `memcpy`
-/// call (which picks its own store kind).
+/// call (which picks its own store kind), in the widest registers the CPU has: the kernel
+/// streams whole cache lines with AVX-512, and 16-byte streaming stores were measured slower.
 fn copy(b: &mut [f64], a: &[f64], nt: bool) {
+    let n = b.len().min(a.len());
+    let (b, a) = (&mut b[..n], &a[..n]);
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: SSE2 is part of x86-64; the loops stay inside both slices.
-    unsafe {
-        use std::arch::x86_64::*;
-        let n = b.len().min(a.len());
-        let (pb, pa) = (b.as_mut_ptr(), a.as_ptr());
-        let mut i = 0;
-        while i < n && !(pb.add(i) as usize).is_multiple_of(16) {
-            *pb.add(i) = *pa.add(i);
-            i += 1;
+    {
+        // SAFETY: each instance runs only where its features were detected.
+        if is_x86_feature_detected!("avx512f") {
+            return unsafe { wide::copy_avx512(b, a, nt) };
         }
-        while i + 2 <= n {
-            let v = _mm_loadu_pd(pa.add(i));
-            if nt {
-                _mm_stream_pd(pb.add(i), v);
-            } else {
-                _mm_store_pd(pb.add(i), v);
-            }
-            i += 2;
+        if is_x86_feature_detected!("avx") {
+            return unsafe { wide::copy_avx(b, a, nt) };
         }
-        while i < n {
-            *pb.add(i) = *pa.add(i);
-            i += 1;
-        }
-        if nt {
-            _mm_sfence();
-        }
+        unsafe { wide::copy_sse2(b, a, nt) }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -132,36 +118,20 @@ fn copy(b: &mut [f64], a: &[f64], nt: bool) {
     }
 }
 
-/// `b = a + 3 c`.
+/// `b = a + 3 c`, like [`copy`].
 fn triad(b: &mut [f64], a: &[f64], c: &[f64], nt: bool) {
+    let n = b.len().min(a.len()).min(c.len());
+    let (b, a, c) = (&mut b[..n], &a[..n], &c[..n]);
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: SSE2 is part of x86-64; the loops stay inside the three slices.
-    unsafe {
-        use std::arch::x86_64::*;
-        let n = b.len().min(a.len()).min(c.len());
-        let (pb, pa, pc) = (b.as_mut_ptr(), a.as_ptr(), c.as_ptr());
-        let three = _mm_set1_pd(3.0);
-        let mut i = 0;
-        while i < n && !(pb.add(i) as usize).is_multiple_of(16) {
-            *pb.add(i) = *pa.add(i) + 3.0 * *pc.add(i);
-            i += 1;
+    {
+        // SAFETY: each instance runs only where its features were detected.
+        if is_x86_feature_detected!("avx512f") {
+            return unsafe { wide::triad_avx512(b, a, c, nt) };
         }
-        while i + 2 <= n {
-            let v = _mm_add_pd(_mm_loadu_pd(pa.add(i)), _mm_mul_pd(three, _mm_loadu_pd(pc.add(i))));
-            if nt {
-                _mm_stream_pd(pb.add(i), v);
-            } else {
-                _mm_store_pd(pb.add(i), v);
-            }
-            i += 2;
+        if is_x86_feature_detected!("avx") {
+            return unsafe { wide::triad_avx(b, a, c, nt) };
         }
-        while i < n {
-            *pb.add(i) = *pa.add(i) + 3.0 * *pc.add(i);
-            i += 1;
-        }
-        if nt {
-            _mm_sfence();
-        }
+        unsafe { wide::triad_sse2(b, a, c, nt) }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -170,6 +140,110 @@ fn triad(b: &mut [f64], a: &[f64], c: &[f64], nt: bool) {
             *x = *y + 3.0 * *z;
         }
     }
+}
+
+/// The x86-64 instances: a scalar prologue to the register alignment, whole registers, a
+/// scalar tail, and a fence after streaming stores.
+#[cfg(target_arch = "x86_64")]
+mod wide {
+    use std::arch::x86_64::*;
+
+    macro_rules! instance {
+        ($copy:ident, $triad:ident, $feature:literal, $lanes:literal, $load:ident, $store:ident, $stream:ident,
+         $add:ident, $mul:ident, $set1:ident) => {
+            #[target_feature(enable = $feature)]
+            pub unsafe fn $copy(b: &mut [f64], a: &[f64], nt: bool) {
+                let n = b.len();
+                let (pb, pa) = (b.as_mut_ptr(), a.as_ptr());
+                let mut i = 0;
+                while i < n && !(pb.add(i) as usize).is_multiple_of($lanes * 8) {
+                    *pb.add(i) = *pa.add(i);
+                    i += 1;
+                }
+                while i + $lanes <= n {
+                    let v = $load(pa.add(i));
+                    if nt {
+                        $stream(pb.add(i), v);
+                    } else {
+                        $store(pb.add(i), v);
+                    }
+                    i += $lanes;
+                }
+                while i < n {
+                    *pb.add(i) = *pa.add(i);
+                    i += 1;
+                }
+                if nt {
+                    _mm_sfence();
+                }
+            }
+
+            #[target_feature(enable = $feature)]
+            pub unsafe fn $triad(b: &mut [f64], a: &[f64], c: &[f64], nt: bool) {
+                let n = b.len();
+                let (pb, pa, pc) = (b.as_mut_ptr(), a.as_ptr(), c.as_ptr());
+                let three = $set1(3.0);
+                let mut i = 0;
+                while i < n && !(pb.add(i) as usize).is_multiple_of($lanes * 8) {
+                    *pb.add(i) = *pa.add(i) + 3.0 * *pc.add(i);
+                    i += 1;
+                }
+                while i + $lanes <= n {
+                    let v = $add($load(pa.add(i)), $mul(three, $load(pc.add(i))));
+                    if nt {
+                        $stream(pb.add(i), v);
+                    } else {
+                        $store(pb.add(i), v);
+                    }
+                    i += $lanes;
+                }
+                while i < n {
+                    *pb.add(i) = *pa.add(i) + 3.0 * *pc.add(i);
+                    i += 1;
+                }
+                if nt {
+                    _mm_sfence();
+                }
+            }
+        };
+    }
+
+    instance!(
+        copy_sse2,
+        triad_sse2,
+        "sse2",
+        2,
+        _mm_loadu_pd,
+        _mm_store_pd,
+        _mm_stream_pd,
+        _mm_add_pd,
+        _mm_mul_pd,
+        _mm_set1_pd
+    );
+    instance!(
+        copy_avx,
+        triad_avx,
+        "avx",
+        4,
+        _mm256_loadu_pd,
+        _mm256_store_pd,
+        _mm256_stream_pd,
+        _mm256_add_pd,
+        _mm256_mul_pd,
+        _mm256_set1_pd
+    );
+    instance!(
+        copy_avx512,
+        triad_avx512,
+        "avx512f",
+        8,
+        _mm512_loadu_pd,
+        _mm512_store_pd,
+        _mm512_stream_pd,
+        _mm512_add_pd,
+        _mm512_mul_pd,
+        _mm512_set1_pd
+    );
 }
 
 #[cfg(test)]
@@ -185,6 +259,29 @@ mod tests {
             let expect = if op.triad() { 1.0 + 3.0 * 0.5 } else { 1.0 };
             assert!(s.b.iter().all(|&x| x == expect), "{op:?}");
             s.b.iter_mut().for_each(|x| *x = 2.0);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn every_instruction_set_instance_computes_the_same() {
+        let a: Vec<f64> = (0..1001).map(|i| i as f64).collect();
+        let c: Vec<f64> = (0..1001).map(|i| 0.5 * i as f64).collect();
+        for nt in [false, true] {
+            for offset in 0..3 {
+                let mut b = vec![0.0; 1001];
+                // SAFETY: SSE2 is part of x86-64; the wider ones are checked first.
+                unsafe { wide::triad_sse2(&mut b[offset..], &a[offset..], &c[offset..], nt) };
+                assert!(b[offset..].iter().enumerate().all(|(i, x)| *x == 2.5 * (i + offset) as f64));
+                if is_x86_feature_detected!("avx") {
+                    let mut b = vec![0.0; 1001];
+                    unsafe { wide::copy_avx(&mut b[offset..], &a[offset..], nt) };
+                    assert_eq!(&b[offset..], &a[offset..]);
+                }
+                let mut b = vec![0.0; 1001];
+                unsafe { wide::copy_sse2(&mut b[offset..], &a[offset..], nt) };
+                assert_eq!(&b[offset..], &a[offset..]);
+            }
         }
     }
 }

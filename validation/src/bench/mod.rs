@@ -20,7 +20,9 @@ pub mod probe;
 use crate::report::ReportError;
 use bandwidth::{StreamArrays, StreamOp};
 use instructions::InstructionCount;
-use probe::{median, round_robin, BareKernelProbe, FluidProbe, Probe, Samples, SceneProbe, StreamProbe};
+use probe::{
+    median, round_robin, shear_wave_fluid, BareKernelProbe, FluidProbe, Probe, Samples, SceneProbe, StreamProbe,
+};
 use rayon::ThreadPool;
 use serde::Serialize;
 use solver::fluid::stream_collide::{Isa, KernelConfig};
@@ -117,21 +119,34 @@ pub struct Ceiling {
     pub mlups_f32: f64,
 }
 
-/// "Model only what a scene requires", measured: the bare kernel against a scene-assembled
-/// run without and with a body force (BGK, all threads).
+/// "Model only what a scene requires", measured: the bare kernel (`stream_collide` between two
+/// buffers) against a run assembled from a scene without particles, both without and with a
+/// body force (BGK). The scene must cost what its kernel costs; the body force, only its term.
+///
+/// The MLUPS are medians; the ratios are of the fastest samples, because on a shared machine
+/// interference only ever slows a sample down (samples of one probe spread by 2–4× here), so
+/// the fastest one is the best estimate of what the code itself costs. The median ratios are
+/// kept alongside.
 #[derive(Clone, Debug, Serialize)]
 pub struct Overhead {
     pub precision: String,
     pub nx: usize,
     pub ny: usize,
     pub threads: usize,
+    pub samples: usize,
     pub bare_kernel_mlups: f64,
     pub scene_mlups: f64,
+    pub bare_kernel_forced_mlups: f64,
     pub scene_with_body_force_mlups: f64,
-    /// scene / bare kernel.
+    /// scene / bare kernel, without body force (fastest samples).
     pub scene_vs_bare: f64,
-    /// with body force / without.
-    pub forced_vs_unforced: f64,
+    /// scene / bare kernel, both with the body force (fastest samples).
+    pub forced_scene_vs_forced_bare: f64,
+    /// The price of the forcing term: bare kernel with it / without it (fastest samples).
+    pub forcing_term_cost: f64,
+    /// The same three ratios from the medians.
+    pub median_ratios: [f64; 3],
+    pub cpu_share: f64,
 }
 
 /// One of the targets, evaluated on this run's numbers.
@@ -221,8 +236,8 @@ impl Settings {
                 memory_n: 2048,
                 sweep: vec![64, 128, 256, 512, 1024, 2048],
                 warmup: 1,
-                rounds: 9,
-                target: 0.15,
+                rounds: 7,
+                target: 0.1,
                 stream_bytes: 256 << 20,
             }
         }
@@ -288,8 +303,9 @@ fn operator_group<T: Real>(
     let mut fluids = Vec::new();
     let mut labels = Vec::new();
     for op in OPERATORS {
+        let fluid = shear_wave_fluid::<T>(n, instructions::operator::<T>(op), None);
         for &(threads, pool) in pools {
-            fluids.push(FluidProbe::<T>::new(n, instructions::operator::<T>(op), None, pool, s.target));
+            fluids.push(FluidProbe::<T>::new(fluid.clone(), pool, s.target));
             labels.push((op, threads));
         }
     }
@@ -326,10 +342,9 @@ fn operator_group<T: Real>(
 
 /// BGK at each sweep size not timed already, on each pool.
 fn sweep_group<T: Real>(n: usize, pools: &[(usize, &ThreadPool)], s: &Settings) -> Result<Vec<Timed>, BenchError> {
-    let mut fluids: Vec<FluidProbe<T>> = pools
-        .iter()
-        .map(|&(_, pool)| FluidProbe::<T>::new(n, instructions::operator::<T>("bgk"), None, pool, s.target))
-        .collect();
+    let fluid = shear_wave_fluid::<T>(n, instructions::operator::<T>("bgk"), None);
+    let mut fluids: Vec<FluidProbe<T>> =
+        pools.iter().map(|&(_, pool)| FluidProbe::<T>::new(fluid.clone(), pool, s.target)).collect();
     let mut probes: Vec<&mut dyn Probe> = fluids.iter_mut().map(|f| f as &mut dyn Probe).collect();
     let samples = round_robin(&mut probes, s.warmup, s.rounds)?;
     Ok(samples
@@ -348,22 +363,32 @@ fn sweep_group<T: Real>(n: usize, pools: &[(usize, &ThreadPool)], s: &Settings) 
 
 fn overhead_group<T: Real>(n: usize, threads: usize, pool: &ThreadPool, s: &Settings) -> Result<Overhead, BenchError> {
     let tau = 0.8;
-    let mut bare = BareKernelProbe::<T>::new(n, tau, pool, s.target);
-    let mut scene = SceneProbe::<T>::new(n, tau, false, pool, s.target)?;
-    let mut forced = SceneProbe::<T>::new(n, tau, true, pool, s.target)?;
-    let mut probes: Vec<&mut dyn Probe> = vec![&mut bare, &mut scene, &mut forced];
-    let v = round_robin(&mut probes, s.warmup, s.rounds)?;
-    let (b, sc, f) = (median(&v[0].values), median(&v[1].values), median(&v[2].values));
+    // Differences of a few per cent on a shared machine: many short samples.
+    let target = 0.5 * s.target;
+    let mut bare = BareKernelProbe::<T>::new(n, tau, false, pool, target);
+    let mut scene = SceneProbe::<T>::new(n, tau, false, pool, target)?;
+    let mut bare_forced = BareKernelProbe::<T>::new(n, tau, true, pool, target);
+    let mut scene_forced = SceneProbe::<T>::new(n, tau, true, pool, target)?;
+    let mut probes: Vec<&mut dyn Probe> = vec![&mut bare, &mut scene, &mut bare_forced, &mut scene_forced];
+    let v = round_robin(&mut probes, s.warmup, 3 * s.rounds)?;
+    let m: Vec<f64> = v.iter().map(|x| median(&x.values)).collect();
+    let b: Vec<f64> = v.iter().map(|x| x.values.iter().copied().fold(0.0, f64::max)).collect();
+    let share: Vec<f64> = v.iter().flat_map(|x| x.cpu_share.iter().copied()).collect();
     Ok(Overhead {
         precision: T::NAME.into(),
         nx: n,
         ny: n,
         threads,
-        bare_kernel_mlups: b,
-        scene_mlups: sc,
-        scene_with_body_force_mlups: f,
-        scene_vs_bare: sc / b,
-        forced_vs_unforced: f / sc,
+        samples: v[0].values.len(),
+        bare_kernel_mlups: m[0],
+        scene_mlups: m[1],
+        bare_kernel_forced_mlups: m[2],
+        scene_with_body_force_mlups: m[3],
+        scene_vs_bare: b[1] / b[0],
+        forced_scene_vs_forced_bare: b[3] / b[2],
+        forcing_term_cost: b[2] / b[0],
+        median_ratios: [m[1] / m[0], m[3] / m[2], m[2] / m[0]],
+        cpu_share: median(&share),
     })
 }
 
@@ -430,8 +455,10 @@ pub fn run_bench(quick: bool, out: &Path) -> Result<BenchReport, BenchError> {
     }
     let mut overheads = Vec::new();
     for n in [s.cache_n, s.memory_n] {
-        progress(&format!("bare kernel against scene steps, f64 {n}²"), &started);
-        overheads.push(overhead_group::<f64>(n, all, &all_pool, &s)?);
+        for &(threads, pool) in &pools {
+            progress(&format!("bare kernel against scene steps, f64 {n}², {threads} thread(s)"), &started);
+            overheads.push(overhead_group::<f64>(n, threads, pool, &s)?);
+        }
     }
     let mut instructions = Vec::new();
     if instructions::valgrind_available() {

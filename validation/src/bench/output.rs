@@ -9,12 +9,14 @@ fn target(name: String, value: f64, limit: f64, note: String) -> Target {
     Target { passed: value.is_finite() && value >= limit, name, value, limit, comparator: ">=".into(), note }
 }
 
-/// The issue's targets, evaluated on the report's medians.
+/// The issue's targets, evaluated on the report's medians (the notes add the ratio of the
+/// fastest samples, which interference from other jobs touches least).
 pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> {
     let all = r.machine.threads;
     let mlups = |op: &str, p: &str, t: usize, n: usize| r.run(op, p, t, n).map(|x| x.mlups).unwrap_or(f64::NAN);
     let frac =
         |op: &str, p: &str, t: usize, n: usize| r.run(op, p, t, n).map(|x| x.fraction_of_ceiling).unwrap_or(f64::NAN);
+    let best = |op: &str, p: &str, t: usize, n: usize| r.run(op, p, t, n).map(|x| x.mlups_max).unwrap_or(f64::NAN);
     let ceiling = |t: usize| r.ceilings.iter().find(|c| c.threads == t);
     let mut out = Vec::new();
 
@@ -37,7 +39,10 @@ pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> 
             format!("{op}, {all} threads, {memory_n}²: f32 / f64 MLUPS"),
             mlups(op, "f32", all, memory_n) / mlups(op, "f64", all, memory_n),
             1.7,
-            "half the bytes per update".into(),
+            format!(
+                "half the bytes per update; fastest samples {:.2}",
+                best(op, "f32", all, memory_n) / best(op, "f64", all, memory_n)
+            ),
         ));
     }
     for p in ["f64", "f32"] {
@@ -46,7 +51,7 @@ pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> 
                 format!("{p}, {all} threads, {memory_n}²: {op} / bgk MLUPS"),
                 mlups(op, p, all, memory_n) / mlups("bgk", p, all, memory_n),
                 limit,
-                String::new(),
+                format!("fastest samples {:.2}", best(op, p, all, memory_n) / best("bgk", p, all, memory_n)),
             ));
         }
     }
@@ -61,7 +66,10 @@ pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> 
                     format!("{p} BGK, {memory_n}²: {all} threads / 1 thread MLUPS"),
                     mlups("bgk", p, all, memory_n) / mlups("bgk", p, 1, memory_n),
                     1.6,
-                    format!("the bandwidth itself scales ×{scaling:.2}"),
+                    format!(
+                        "the bandwidth itself scales ×{scaling:.2}; fastest samples {:.2}",
+                        best("bgk", p, all, memory_n) / best("bgk", p, 1, memory_n)
+                    ),
                 ));
             } else {
                 out.push(target(
@@ -98,24 +106,24 @@ pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> 
         }
     }
     for o in &r.overheads {
+        let what = format!("{} BGK {}², {} thread(s)", o.precision, o.nx, o.threads);
         out.push(target(
-            format!(
-                "{} BGK {}², {} threads: scene without particles or force / bare kernel",
-                o.precision, o.nx, o.threads
-            ),
+            format!("{what}: scene without particles or body force / bare kernel"),
             o.scene_vs_bare,
             0.97,
-            format!("{:.1} against {:.1} MLUPS", o.scene_mlups, o.bare_kernel_mlups),
+            format!("fastest samples; medians {:.1} against {:.1} MLUPS", o.scene_mlups, o.bare_kernel_mlups),
         ));
-        if o.nx == memory_n {
-            out.push(target(
-                format!("{} BGK {}², {} threads: scene with body force / without", o.precision, o.nx, o.threads),
-                o.forced_vs_unforced,
-                0.95,
-                "our limit: the Guo term is a few flops per population, hidden under memory traffic at this size"
-                    .into(),
-            ));
-        }
+        out.push(target(
+            format!("{what}: scene with body force / bare kernel with the forcing term"),
+            o.forced_scene_vs_forced_bare,
+            0.97,
+            format!(
+                "fastest samples; medians {:.1} against {:.1} MLUPS; the term itself costs {:.0} % of the unforced kernel",
+                o.scene_with_body_force_mlups,
+                o.bare_kernel_forced_mlups,
+                100.0 * (1.0 - o.forcing_term_cost)
+            ),
+        ));
     }
     out
 }
@@ -184,6 +192,15 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
         load(m.load_average_before),
         load(m.load_average_after),
     ));
+    let contaminated = r.runs.iter().filter(|x| x.cpu_share < 0.9).count();
+    if contaminated > 0 {
+        s.push_str(&format!(
+            "**Other jobs shared this machine during the run**: {contaminated} of {} timed configurations \
+             got less than 90 % of their threads' time on a CPU, so their MLUPS (and ratios involving \
+             them) understate the code; the min–max columns show the spread.\n\n",
+            r.runs.len()
+        ));
+    }
     s.push_str("![MLUPS against domain size, with the bandwidth ceilings](performance.png)\n\n");
     s.push_str(&format!(
         "**Memory bandwidth** (GB/s, STREAM-like over 3 × {} MiB arrays, bytes counted without the \
@@ -250,23 +267,31 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
         ));
     }
     s.push_str(
-        "\n**Model only what a scene requires**: a scene without particles or body force against the \
-         bare kernel (`stream_collide` between two buffers), and the same scene with a body force \
-         (BGK, MLUPS):\n\n",
+        "\n**Model only what a scene requires**: a run assembled from a scene without particles \
+         against the bare kernel (`stream_collide` between two buffers, no boundary pass), both \
+         without and with a body force (BGK, median MLUPS). The scene must cost what its kernel costs; \
+         the body force only its term in the kernel. Ratios are of the fastest samples (interference \
+         only slows a sample down); the ratios of the medians are in `performance.json`.\n\n",
     );
-    s.push_str("| precision | size | threads | bare kernel | scene | scene + body force | scene / bare | forced / unforced |\n");
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    s.push_str(
+        "| precision | size | threads | bare kernel | scene | bare kernel + forcing term | scene + body force | \
+         scene / bare | forced scene / forced bare | forced / unforced kernel | CPU share |\n",
+    );
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for o in &r.overheads {
         s.push_str(&format!(
-            "| {} | {}² | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {}² | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             o.precision,
             o.nx,
             o.threads,
             fmt(o.bare_kernel_mlups, 1),
             fmt(o.scene_mlups, 1),
+            fmt(o.bare_kernel_forced_mlups, 1),
             fmt(o.scene_with_body_force_mlups, 1),
             fmt(o.scene_vs_bare, 3),
-            fmt(o.forced_vs_unforced, 3)
+            fmt(o.forced_scene_vs_forced_bare, 3),
+            fmt(o.forcing_term_cost, 3),
+            fmt(o.cpu_share, 2)
         ));
     }
     s.push_str("\n**Targets** (issue 3):\n\n| target | value | criterion | result | note |\n|---|---:|---|---|---|\n");
@@ -282,4 +307,115 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::{Ceiling, Machine, Overhead, Run};
+    use std::collections::BTreeMap;
+
+    fn run(op: &str, p: &str, threads: usize, n: usize, mlups: f64, ceiling_gbs: f64) -> Run {
+        let bytes = if p == "f32" { 72.0 } else { 144.0 };
+        Run {
+            operator: op.into(),
+            precision: p.into(),
+            threads,
+            nx: n,
+            ny: n,
+            mlups,
+            mlups_min: mlups,
+            mlups_max: mlups,
+            samples: 1,
+            cpu_share: 1.0,
+            bytes_per_update: bytes,
+            fraction_of_ceiling: mlups / (ceiling_gbs * 1e3 / bytes),
+            role: String::new(),
+            isa: "avx2".into(),
+            stores: "cached".into(),
+        }
+    }
+
+    fn report(bw1: f64, bw2: f64) -> BenchReport {
+        let mut runs = Vec::new();
+        for (t, bw) in [(1, bw1), (2, bw2)] {
+            for p in ["f64", "f32"] {
+                let scale = if p == "f32" { 2.0 } else { 1.0 } * bw * 1e3 / 144.0;
+                for (op, k) in [("bgk", 0.9), ("trt", 0.88), ("mrt", 0.85)] {
+                    runs.push(run(op, p, t, 256, 1.2 * k * scale, bw));
+                    runs.push(run(op, p, t, 2048, k * scale, bw));
+                }
+            }
+        }
+        let ceiling = |threads, bw: f64| Ceiling {
+            threads,
+            bandwidth_gbs: bw,
+            basis: "copy_nt".into(),
+            mlups_f64: bw * 1e3 / 144.0,
+            mlups_f32: bw * 1e3 / 72.0,
+        };
+        BenchReport {
+            quick: false,
+            machine: Machine {
+                cpu: "test".into(),
+                threads: 2,
+                isa: "avx2".into(),
+                l3_cache: None,
+                load_average_before: None,
+                load_average_after: None,
+            },
+            bandwidth_gbs: BTreeMap::new(),
+            bandwidth_cpu_share: BTreeMap::new(),
+            bandwidth_array_bytes: 0,
+            ceilings: vec![ceiling(1, bw1), ceiling(2, bw2)],
+            runs,
+            instructions: Vec::new(),
+            overheads: vec![Overhead {
+                precision: "f64".into(),
+                nx: 2048,
+                ny: 2048,
+                threads: 2,
+                bare_kernel_mlups: 100.0,
+                scene_mlups: 98.0,
+                bare_kernel_forced_mlups: 90.0,
+                scene_with_body_force_mlups: 88.0,
+                samples: 1,
+                scene_vs_bare: 0.98,
+                forced_scene_vs_forced_bare: 88.0 / 90.0,
+                forcing_term_cost: 0.9,
+                median_ratios: [0.98, 88.0 / 90.0, 0.9],
+                cpu_share: 1.0,
+            }],
+            targets: Vec::new(),
+            wall_seconds: 0.0,
+        }
+    }
+
+    #[test]
+    fn targets_follow_the_issue_and_switch_the_thread_criterion_with_bandwidth_scaling() {
+        // Bandwidth that scales: the 2-thread target is the MLUPS ratio.
+        let t = targets(&report(12.0, 22.0), 256, 2048);
+        let get = |t: &[Target], s: &str| t.iter().find(|x| x.name.contains(s)).cloned().unwrap();
+        let frac = get(&t, "fraction of the ceiling");
+        assert!((frac.value - 0.9).abs() < 1e-12 && frac.passed);
+        assert!(get(&t, "bgk, 2 threads, 2048²: f32 / f64").passed);
+        let mrt = get(&t, "f64, 2 threads, 2048²: mrt / bgk");
+        assert!((mrt.value - 0.85 / 0.9).abs() < 1e-12 && mrt.passed);
+        let threads = get(&t, "f64 BGK, 2048²: 2 threads / 1 thread");
+        assert!((threads.value - 22.0 / 12.0).abs() < 1e-12 && threads.passed);
+        assert!(t
+            .iter()
+            .filter(|x| x.name.contains("(worst operator)"))
+            .all(|x| x.passed && (x.value - 1.2).abs() < 1e-9));
+        assert!(t.iter().all(|x| x.passed), "{t:#?}");
+        // Bandwidth that does not scale: the same fraction of each ceiling.
+        let t = targets(&report(16.0, 17.0), 256, 2048);
+        let threads = get(&t, "f64 BGK, 2048²: fraction of the 2-thread ceiling");
+        assert!((threads.value - 1.0).abs() < 1e-12 && threads.passed);
+        // A missing run fails its target rather than passing it.
+        let mut r = report(12.0, 22.0);
+        r.runs.retain(|x| !(x.operator == "trt" && x.precision == "f32"));
+        let t = targets(&r, 256, 2048);
+        assert!(!get(&t, "trt, 2 threads, 2048²: f32 / f64").passed);
+    }
 }

@@ -12,6 +12,7 @@ use solver::scene::{Limits, Scene};
 use solver::simulation::Simulation;
 use solver::Real;
 use std::cell::RefCell;
+use std::rc::Rc;
 use std::time::Instant;
 
 /// One timed thing. `sample` runs it once and returns its figure of merit (MLUPS or GB/s).
@@ -59,8 +60,12 @@ pub fn round_robin(probes: &mut [&mut dyn Probe], warmup: usize, rounds: usize) 
         }
     }
     let mut out = vec![Samples::default(); probes.len()];
-    for _ in 0..rounds {
-        for (p, o) in probes.iter_mut().zip(out.iter_mut()) {
+    for round in 0..rounds {
+        // Forward and backward in turn, so that a probe's place in the round averages out.
+        let order: Vec<usize> =
+            if round % 2 == 0 { (0..probes.len()).collect() } else { (0..probes.len()).rev().collect() };
+        for k in order {
+            let (p, o) = (&mut probes[k], &mut out[k]);
             let (c0, t0) = (process_cpu_seconds(), Instant::now());
             o.values.push(p.sample()?);
             let wall = t0.elapsed().as_secs_f64();
@@ -93,25 +98,30 @@ fn steps_for(seconds_per_step: f64, target: f64) -> usize {
 }
 
 /// A periodic fluid with a gentle shear wave, stepped with `Fluid::step` on a given pool.
+/// Probes of the same configuration on different pools share one fluid (memory).
 pub struct FluidProbe<'p, T: Real> {
-    fluid: Fluid<T>,
+    fluid: Rc<RefCell<Fluid<T>>>,
     pool: &'p ThreadPool,
     steps: usize,
     target: f64,
 }
 
-impl<'p, T: Real> FluidProbe<'p, T> {
-    pub fn new(n: usize, op: CollisionOperator<T>, force: Option<[f64; 2]>, pool: &'p ThreadPool, target: f64) -> Self {
-        let mut fluid = Fluid::new(n, n, op, &Sides::periodic(), None, force);
-        let k = 2.0 * std::f64::consts::PI / n as f64;
-        fluid.initialise(|x, y| (1.0, 0.02 * (k * y as f64).sin(), 0.01 * (k * x as f64).cos()));
-        Self { fluid, pool, steps: 0, target }
-    }
+/// The benchmark fluid: `n × n`, periodic, with a shear wave.
+pub fn shear_wave_fluid<T: Real>(n: usize, op: CollisionOperator<T>, force: Option<[f64; 2]>) -> Rc<RefCell<Fluid<T>>> {
+    let mut fluid = Fluid::new(n, n, op, &Sides::periodic(), None, force);
+    let k = 2.0 * std::f64::consts::PI / n as f64;
+    fluid.initialise(|x, y| (1.0, 0.02 * (k * y as f64).sin(), 0.01 * (k * x as f64).cos()));
+    Rc::new(RefCell::new(fluid))
 }
 
-impl<T: Real> FluidProbe<'_, T> {
+impl<'p, T: Real> FluidProbe<'p, T> {
+    pub fn new(fluid: Rc<RefCell<Fluid<T>>>, pool: &'p ThreadPool, target: f64) -> Self {
+        Self { fluid, pool, steps: 0, target }
+    }
+
     fn advance(&mut self, steps: usize) -> Result<(), BenchError> {
-        let fluid = &mut self.fluid;
+        let mut guard = self.fluid.borrow_mut();
+        let fluid: &mut Fluid<T> = &mut guard;
         self.pool.install(|| (0..steps).try_for_each(|_| fluid.step())).map_err(|e| BenchError::Diverged(e.to_string()))
     }
 }
@@ -129,24 +139,29 @@ impl<T: Real> Probe for FluidProbe<'_, T> {
         }
         let t = Instant::now();
         self.advance(self.steps)?;
-        Ok(self.fluid.layout().interior() as f64 * self.steps as f64 / t.elapsed().as_secs_f64() / 1e6)
+        let nodes = self.fluid.borrow().layout().interior() as f64;
+        Ok(nodes * self.steps as f64 / t.elapsed().as_secs_f64() / 1e6)
     }
 }
 
-/// The bare kernel: `stream_collide` between two buffers, BGK without forcing, no boundary
-/// pass, no swap bookkeeping. What a scene without particles or body force must match.
+/// The body force (lattice units) of the forced probes.
+pub const BODY_FORCE: [f64; 2] = [1e-6, 0.0];
+
+/// The bare kernel: `stream_collide` between two buffers, BGK with or without the forcing
+/// term, no boundary pass, no swap bookkeeping. What a scene without particles must match.
 pub struct BareKernelProbe<'p, T: Real> {
     layout: Layout,
     src: Vec<T>,
     dst: Vec<T>,
     op: Bgk<T>,
+    forced: bool,
     pool: &'p ThreadPool,
     steps: usize,
     target: f64,
 }
 
 impl<'p, T: Real> BareKernelProbe<'p, T> {
-    pub fn new(n: usize, tau: f64, pool: &'p ThreadPool, target: f64) -> Self {
+    pub fn new(n: usize, tau: f64, forced: bool, pool: &'p ThreadPool, target: f64) -> Self {
         let layout = Layout::new(n, n);
         let mut src = vec![T::ZERO; layout.len()];
         let k = 2.0 * std::f64::consts::PI / n as f64;
@@ -160,15 +175,20 @@ impl<'p, T: Real> BareKernelProbe<'p, T> {
             }
         }
         let dst = src.clone();
-        Self { layout, src, dst, op: Bgk::new(tau), pool, steps: 0, target }
+        Self { layout, src, dst, op: Bgk::new(tau), forced, pool, steps: 0, target }
     }
 
     fn run(&mut self, steps: usize) {
-        let (layout, op) = (&self.layout, &self.op);
+        let (layout, op, forced) = (&self.layout, &self.op, self.forced);
         let (src, dst) = (&mut self.src, &mut self.dst);
+        let (fx, fy) = (T::from_f64(BODY_FORCE[0]), T::from_f64(BODY_FORCE[1]));
         self.pool.install(|| {
             for _ in 0..steps {
-                let bad = stream_collide::<T, Bgk<T>, false>(src, dst, layout, op, T::ZERO, T::ZERO);
+                let bad = if forced {
+                    stream_collide::<T, Bgk<T>, true>(src, dst, layout, op, fx, fy)
+                } else {
+                    stream_collide::<T, Bgk<T>, false>(src, dst, layout, op, T::ZERO, T::ZERO)
+                };
                 std::hint::black_box(bad);
                 std::mem::swap(src, dst);
             }
@@ -205,7 +225,11 @@ pub struct SceneProbe<'p, T: Real> {
 impl<'p, T: Real> SceneProbe<'p, T> {
     pub fn new(n: usize, tau: f64, body_force: bool, pool: &'p ThreadPool, target: f64) -> Result<Self, BenchError> {
         let precision = if std::mem::size_of::<T>() == 4 { "f32" } else { "f64" };
-        let force = if body_force { r#""body_force": [1e-6, 0.0],"# } else { "" };
+        let force = if body_force {
+            format!(r#""body_force": [{:e}, {:e}],"#, BODY_FORCE[0], BODY_FORCE[1])
+        } else {
+            String::new()
+        };
         let json = format!(
             r#"{{
   "name": "bench-periodic-box",

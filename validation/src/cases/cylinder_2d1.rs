@@ -33,8 +33,10 @@ const SOURCE: &str = "Schäfer & Turek (1996), DFG benchmark 2D-1 (FeatFlow refe
 
 /// Steady-state tolerance on the relative spread of C_D over the last 10 % of a run.
 pub const STEADY_TOL: f64 = 1e-6;
-/// Longest physical time of a run (s); the coarsest runs, started from rest, need about 20 s.
+/// Longest physical time of a run (s): the coarsest runs, started from rest, need about 20–30 s;
+/// runs started from the converged run at N/2 need 4–16 s (measured up to N = 40).
 pub const MAX_TIME: f64 = 40.0;
+pub const MAX_TIME_SEQUENCED: f64 = 20.0;
 /// The FEM lines of `reference-data/fem/schaefer_turek_2d1.py`.
 pub const FEM_LINES: [&str; 5] = ["x=0.15", "x=0.25", "x=0.3", "x=0.5", "x=1.0"];
 
@@ -79,12 +81,12 @@ fn default_lines() -> Vec<(f64, Vec<f64>)> {
 /// The runs of a fidelity, in order (coarse before fine, f64 before f32). Every treatment runs
 /// with TRT at the coarser resolutions; the finest resolution of a fidelity runs only the
 /// interpolated bounce-back that the benchmark checks use (staircase and PSM add little there
-/// and cost as much); BGK, MRT and f32 run BFL-linear up to 20 (default) or 40 (full) cells.
+/// and cost as much); BGK, MRT and f32 run BFL-linear up to 20 cells.
 pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
     let (ns, all_up_to, variants_up_to): (Vec<usize>, usize, usize) = match fidelity {
         Fidelity::Quick => (vec![10, 20], 20, 0),
         Fidelity::Default => (vec![10, 20, 40], 20, 20),
-        Fidelity::Full => (vec![10, 20, 40, 80], 40, 40),
+        Fidelity::Full => (vec![10, 20, 40, 80], 40, 20),
     };
     let mut specs = Vec::new();
     for &n in &ns {
@@ -103,12 +105,14 @@ pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
     (ns, specs)
 }
 
-/// The time budget (s of physical time) of a run at `n` cells per diameter.
-fn stop_for(spec: &RunSpec, f64_time: Option<f64>) -> Stop {
+/// How a run stops: at steady state within the time budget (f64), or after the time its f64
+/// twin took (f32).
+fn stop_for(spec: &RunSpec, f64_time: Option<f64>, sequenced: bool) -> Stop {
+    let max_time = if sequenced { MAX_TIME_SEQUENCED } else { MAX_TIME };
     match (spec.precision, f64_time) {
         // f32 cannot reach a 1e-6 spread; it runs as long as its f64 twin took.
         (Precision::F32, Some(t)) => Stop::Time { time: t, damping: true },
-        _ => Stop::Steady { tol: STEADY_TOL, min_time: ST_2D1.ramp + 2.0, max_time: MAX_TIME, damping: true },
+        _ => Stop::Steady { tol: STEADY_TOL, min_time: ST_2D1.ramp + 2.0, max_time, damping: true },
     }
 }
 
@@ -154,7 +158,7 @@ fn run_all(
             })
             .and_then(|o| o.snapshot.as_ref());
         done += cost(spec);
-        match run(bench, *spec, stop_for(spec, twin), lines, coarse, &progress) {
+        match run(bench, *spec, stop_for(spec, twin, coarse.is_some()), lines, coarse, &progress) {
             Ok(out) => {
                 tp.add(out.record.scale.nodes(), out.record.steps, out.step_seconds);
                 outs.push(out);
@@ -361,7 +365,7 @@ impl Case for Cylinder2d1 {
                 "inflow": "parabolic, bounce-back of a moving boundary, ramped by sin²(πt/2T_r), T_r = 2 s, for runs from rest",
                 "start": "the coarsest run from rest; each finer run from the converged state of the run at N/2 (grid sequencing)",
                 "steady_state_acceleration": "selective frequency damping of the populations (Åkervik et al. 2006): χΔ = 1, cut-off at a third of the acoustic quarter-wave frequency; zero at the steady state",
-                "outflow": "anti-bounce-back at ρ = 1",
+                "outflow": "pressure side at ρ = 1: non-equilibrium extrapolation (Guo, Zheng & Shi 2002) on the halo column",
                 "trt_magic": super::cylinder_setup::MAGIC,
                 "psm": "Noble–Torczynski B(ε, τ), solid collision SC1, exact disc area per cell, u_s = 0",
                 "probes": "bilinear in fluid nodes; near walls a least-squares quadratic through fluid nodes within 3 cells",

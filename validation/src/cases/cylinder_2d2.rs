@@ -76,8 +76,14 @@ pub fn shedding(t: &[f64], cd: &[f64], cl: &[f64], window: f64) -> Shedding {
     }
 }
 
+/// The interpolated bounce-back whose finest run the checks use: the quadratic variant, the
+/// more accurate of the two at every resolution of `cylinder-2d1`'s convergence study (C_D
+/// error 1.2 / 0.26 / 0.05 % at N = 10 / 20 / 40 against 1.6 / 0.47 / 0.11 % for linear).
+/// One N = 80 run of this case costs hours, so only one variant runs there.
+pub const CHECKED: Treatment = Treatment::BflQuadratic;
+
 /// The runs of a fidelity: every treatment with TRT at N = 20 (and 40 in the full run), the
-/// checked BFL-linear at the finest N, and BGK, MRT and f32 runs of BFL-linear at N = 20.
+/// checked variant at the finest N, and BGK, MRT and f32 runs of BFL-linear at N = 20.
 pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
     let f64trt = |n, t| RunSpec::new(n, t, Operator::Trt, Precision::F64);
     let variants = |v: &mut Vec<RunSpec>| {
@@ -86,7 +92,7 @@ pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
         v.push(RunSpec::new(20, Treatment::BflLinear, Operator::Trt, Precision::F32));
     };
     match fidelity {
-        Fidelity::Quick => (vec![20], vec![f64trt(20, Treatment::BflLinear)]),
+        Fidelity::Quick => (vec![20], vec![f64trt(20, CHECKED)]),
         Fidelity::Default => {
             let mut v: Vec<RunSpec> = Treatment::ALL.iter().map(|&t| f64trt(20, t)).collect();
             variants(&mut v);
@@ -96,7 +102,7 @@ pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
             let mut v: Vec<RunSpec> = Treatment::ALL.iter().map(|&t| f64trt(20, t)).collect();
             variants(&mut v);
             v.extend(Treatment::ALL.iter().map(|&t| f64trt(40, t)));
-            v.push(f64trt(80, Treatment::BflLinear));
+            v.push(f64trt(80, CHECKED));
             (vec![20, 40, 80], v)
         }
     }
@@ -139,7 +145,7 @@ impl Case for Cylinder2d2 {
         }
         let reference = outs.iter().find(|(o, _)| {
             o.record.scale.n == finest
-                && o.record.treatment == Treatment::BflLinear
+                && o.record.treatment == CHECKED
                 && o.record.operator == Operator::Trt
                 && o.record.precision == Precision::F64
         });
@@ -148,14 +154,14 @@ impl Case for Cylinder2d2 {
         let mut series = BTreeMap::new();
         if reference.is_none() {
             checks.push(Check::at_most(
-                format!("bfl-linear TRT N={finest} ran to the end"),
+                format!("{} TRT N={finest} ran to the end", CHECKED.name()),
                 1.0,
                 0.0,
                 format!("it diverged: {diverged:?}"),
             ));
         }
         if let Some((o, sh)) = reference {
-            let tag = format!("bfl-linear TRT N={finest}");
+            let tag = format!("{} TRT N={finest}", CHECKED.name());
             if fidelity == Fidelity::Full {
                 checks.push(Check::in_interval(
                     format!("C_D,max, {tag}"),
@@ -214,6 +220,12 @@ impl Case for Cylinder2d2 {
             .map(|(o, sh)| {
                 let mut v = serde_json::to_value(&o.record).unwrap_or_default();
                 v["shedding"] = serde_json::to_value(sh).unwrap_or_default();
+                // Errors against the interval midpoints, for accuracy-against-cost plots.
+                let mid = |i: [f64; 2]| 0.5 * (i[0] + i[1]);
+                let rel = |x: f64, r: f64| ((x - r) / r).abs();
+                v["cd_max_rel_error"] = serde_json::json!(rel(sh.cd_max, mid(CD_MAX_INTERVAL)));
+                v["cl_max_rel_error"] = serde_json::json!(rel(sh.cl_max, mid(CL_MAX_INTERVAL)));
+                v["st_rel_error"] = serde_json::json!(rel(sh.strouhal, mid(ST_INTERVAL)));
                 v
             })
             .collect();
@@ -230,10 +242,11 @@ impl Case for Cylinder2d2 {
                 "reynolds": ST_2D2.reynolds(),
                 "scaling": "diffusive: U_lattice = 0.05·20/N, τ = 0.52 at every N",
                 "inflow": "parabolic, bounce-back of a moving boundary, ramped by sin²(πt/2T_r), T_r = max(1 s, 8 acoustic quarter-wave periods of the channel)",
-                "outflow": "anti-bounce-back at ρ = 1",
+                "outflow": "pressure side at ρ = 1: non-equilibrium extrapolation (Guo, Zheng & Shi 2002) on the halo column",
                 "trt_magic": super::cylinder_setup::MAGIC,
                 "duration_s": "ramp + 8 s",
                 "window_s": WINDOW,
+                "checked_treatment": CHECKED.name(),
                 "strouhal_method": "upward crossings of C_L through its window mean; f = (crossings − 1)/(last − first)",
                 "intervals": {"C_D_max": CD_MAX_INTERVAL, "C_L_max": CL_MAX_INTERVAL, "St": ST_INTERVAL, "source": SOURCE},
                 "runs": runs,
@@ -257,7 +270,7 @@ fn draw_charts(ctx: &RunContext, series: &BTreeMap<String, Series>) {
     {
         if let Some(s) = series.get(key) {
             let chart = LineChart::new(title, "t (s)", s.y_label.clone())
-                .line("bfl-linear TRT, finest N", &s.x, &s.y)
+                .line(format!("{} TRT, finest N", CHECKED.name()), &s.x, &s.y)
                 .band(band[0], band[1], "accepted interval of the maximum");
             let _ = chart.render_png(&dir.join(format!("{key}_time.png")));
         }

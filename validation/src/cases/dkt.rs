@@ -14,7 +14,12 @@
 //! centreline, to break the symmetry. The separation is *calibrated*: chosen so that the first
 //! minimum of the gap falls near the paper's 0.61 s; the minimum gap itself is then the
 //! prediction compared with the paper's 4.77 mm. A sensitivity table gives the first minimum
-//! gap and its time for three separations and for larger lateral offsets.
+//! gap and its time for three separations and for larger lateral offsets; `--full` adds the
+//! first cycle at twice the resolution (Δx/2, Δt/4), which tells a kiss the lattice cannot
+//! keep apart (lubrication unresolved) from one it can.
+//!
+//! **Quick variant** (`cargo test`): the first 0.9 s (the first kiss, its time and the drafting
+//! drag) and one disc alone for 1 s (within 8 % of the FEM U_t: 5 % plus its approach).
 //!
 //! **Measured**: gap = |x_B − x_A| − D (surface to surface), every fluid step. The *first
 //! cycle* ends at the first exchange of the leading disc: the sign of y_upper − y_lower flips
@@ -24,8 +29,9 @@
 //! each disc is compared (the paper: "from 0.0 to 0.62 s the drag force on the white particle
 //! is often larger"). The paper's Reynolds number "is based on the maximum flow velocity and
 //! the particle diameter": we report max |v_disc| D/ν over the first cycle, and the terminal
-//! Reynolds number of one disc alone in the same channel (LBM and FEM); the checks use the
-//! latter (REFERENCES.md: the paper's Re = 1.87 is suspicious).
+//! Reynolds number of one disc alone in the same channel (LBM and FEM, ≈ 5.5); the checks use
+//! Table 3's parameters and check the velocity scale through the single disc's U_t against
+//! FEM (REFERENCES.md: the paper's Re = 1.87 is suspicious — it is not what Table 3 implies).
 
 use super::settling::{
     fem_check, fem_terminal, finite_check, paper_dem, sim_error, terminal_velocity, Trajectory, G, RHO_F,
@@ -571,7 +577,7 @@ impl Case for DktPaper {
                     "lbm_first_cycle_max_disc_speed": cycle.reynolds_first_cycle,
                     "lbm_single_disc_terminal": re_single,
                     "fem_single_disc_terminal": fem.as_ref().map(|f| f.reynolds).ok(),
-                    "note": "Table 3's parameters give a single-disc terminal Re of about 4 (LBM and FEM), twice the paper's 1.87: its velocity scale is not what Table 3 implies. The checks use Table 3's parameters and the FEM U_t."
+                    "note": format!("Table 3's parameters give one disc alone a terminal Re of {re_single:.2} (LBM) / {} (FEM), about {:.1} times the paper's first-cycle Re = 1.87 (which would mean U ≈ {:.3} m/s): the paper's velocity scale is not what its Table 3 implies. The checks use Table 3's parameters; the velocity scale is checked through the single disc's U_t against FEM.", fem.as_ref().map(|f| format!("{:.2}", f.reynolds)).unwrap_or_else(|_| "n/a".into()), re_single / PAPER_REYNOLDS, PAPER_REYNOLDS * nu / DIAMETER)
                 },
                 "single_disc": {"terminal": terminal, "fem": fem.as_ref().map(|f| serde_json::to_value(f).unwrap_or_default()).unwrap_or_else(|e| serde_json::json!(e))},
                 "sensitivity": table,

@@ -448,33 +448,29 @@ pub struct FemTerminal {
 }
 
 pub fn fem_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../reference-data/fem/settling_terminal.json")
+    crate::fem::reference_dir().join(crate::fem::SETTLING_FILE)
 }
 
-/// The FEM terminal velocity of a disc of the `group` ("paper_single_disc", "wd4_channel",
-/// "paper_dkt_disc") at viscosity `nu` (m²/s), or why it is missing.
+/// The FEM terminal velocity of a disc of the `group` ("paper_single_disc": the 18 mm channel,
+/// ρ_s = 2000; "wd4_channel": 48 mm, ρ_s = 2000; "paper_dkt_disc": 100 mm, ρ_s = 2500) at
+/// viscosity `nu` (m²/s), through [`crate::fem::load_settling`], or why it is missing.
 pub fn fem_terminal(group: &str, nu: f64) -> Result<FemTerminal, String> {
-    let path = fem_path();
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("reference missing: {} ({e})", path.display()))?;
-    let json: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("reference unreadable: {} ({e})", path.display()))?;
-    let cases =
-        json["cases"].as_array().ok_or_else(|| format!("reference malformed: no `cases` in {}", path.display()))?;
-    for c in cases {
-        let c_nu = c["nu_m2_s"].as_f64().unwrap_or(f64::NAN);
-        if c["group"].as_str() == Some(group) && ((c_nu - nu) / nu).abs() < 1e-3 {
-            let velocity = c["U_t_m_s"].as_f64().unwrap_or(f64::NAN);
-            if !(velocity.is_finite() && c["converged"].as_bool().unwrap_or(true)) {
-                return Err(format!("reference missing: {group} ν = {nu:e} did not converge in {}", path.display()));
-            }
-            return Ok(FemTerminal {
-                velocity,
-                reynolds: c["Re_t"].as_f64().unwrap_or(f64::NAN),
-                relative_error: c["mesh_convergence"]["relative_error_estimate"].as_f64(),
-            });
-        }
+    let (width, rho_s) = match group {
+        "paper_single_disc" => (0.018, 2000.0),
+        "wd4_channel" => (0.048, 2000.0),
+        "paper_dkt_disc" => (0.100, 2500.0),
+        other => return Err(format!("reference missing: no FEM group `{other}`")),
+    };
+    let fem = crate::fem::load_settling(&crate::fem::reference_dir()).map_err(|e| format!("reference missing: {e}"))?;
+    let c = fem.case(width, DIAMETER, rho_s, nu).map_err(|e| format!("reference missing: {e}"))?;
+    match (c.converged, c.u_t) {
+        (true, Some(velocity)) => Ok(FemTerminal {
+            velocity,
+            reynolds: c.re_t.unwrap_or(velocity * DIAMETER / nu),
+            relative_error: c.mesh_convergence.relative_error_estimate,
+        }),
+        _ => Err(format!("reference missing: {} did not converge in {}", c.name, fem_path().display())),
     }
-    Err(format!("reference missing: no {group} case with ν = {nu:e} in {}", path.display()))
 }
 
 /// A check of `value` against the FEM terminal velocity, or a failing check saying why the
@@ -760,7 +756,7 @@ impl Case for SettlingPaper {
             ctx,
             self.name(),
             "Settling disc, the paper's 18 mm channel (issue 6)",
-            &format!("Fidelity {}. The paper's Tables 1–2 (BGK, PSM with B = ε(τ−½)/((1−ε)+(τ−½)), SC1). Terminal velocity: mean over the window (last 30 % of the record while the disc is > 1.5 D above the bottom). Mode rule: see `validation/src/cases/settling.rs`. The paper (Sec. 3.3): decreasing τ increases the amplitude of the trajectories. Overshoot/D for τ = 0.555, 0.528, 0.519: {:?}.", fidelity.name(), overshoots),
+            &format!("Fidelity {}. The paper's Tables 1–2 (BGK, PSM with B = ε(τ−½)/((1−ε)+(τ−½)), SC1). Terminal velocity: mean over the window (last 30 % of the record while the disc is > 1.5 D above the bottom). Mode rule: see `validation/src/cases/settling.rs`. The paper (Sec. 3.3): decreasing τ increases the amplitude of the trajectories. Overshoot/D for τ = 0.555, 0.528, 0.519: {:.4?}.", fidelity.name(), overshoots),
             &rows,
         );
         let mut result = CaseResult {

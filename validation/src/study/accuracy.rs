@@ -31,7 +31,7 @@ pub struct Point {
     pub label: String,
     pub family: String,
     /// What the error measures.
-    pub error_measure: &'static str,
+    pub error_measure: String,
     /// `None` when the run failed; `status` says why.
     pub measurement: Option<Measurement>,
     pub status: String,
@@ -88,7 +88,7 @@ pub struct PrecisionComparison {
 }
 
 /// One velocity of the f32 floor probe: the same vortex in both precisions.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct FloorPoint {
     pub n: usize,
     pub u: f64,
@@ -248,7 +248,7 @@ pub fn settling_matrix(fidelity: Fidelity) -> Vec<Config> {
     out
 }
 
-fn push_point(points: &mut Vec<Point>, case: &str, measure: &'static str, cfg: Config, r: Result<Measurement, String>) {
+fn push_point(points: &mut Vec<Point>, case: &str, measure: &str, cfg: Config, r: Result<Measurement, String>) {
     let (measurement, status) = match r {
         Ok(m) => (Some(m), "ok".to_string()),
         Err(e) => (None, e),
@@ -258,7 +258,7 @@ fn push_point(points: &mut Vec<Point>, case: &str, measure: &'static str, cfg: C
         label: cfg.label(),
         family: cfg.family(),
         config: cfg,
-        error_measure: measure,
+        error_measure: measure.to_string(),
         measurement,
         status,
     });
@@ -517,6 +517,53 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
     }
 }
 
+/// Re-fits and re-draws a study from its `DIR/study/accuracy.json` without re-running it (for
+/// a change in the analysis): the points, the f32 floor probe and the "not available" notes
+/// are read back, everything else is recomputed.
+pub fn reanalyse(out: &Path) -> Result<AccuracyStudy, String> {
+    let path = out.join(super::STUDY_DIR).join("accuracy.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    fn known(v: &serde_json::Value, names: &[&'static str]) -> Result<&'static str, String> {
+        let s = v.as_str().ok_or_else(|| format!("expected a string, got {v}"))?;
+        names.iter().copied().find(|n| *n == s).ok_or_else(|| format!("unknown name {s:?}"))
+    }
+    let num = |v: &serde_json::Value| v.as_f64().ok_or_else(|| format!("expected a number, got {v}"));
+    let mut points = Vec::new();
+    for p in json["points"].as_array().ok_or("no `points`")? {
+        let c = &p["config"];
+        let scaling = if let Some(a) = c["scaling"].get("Acoustic") {
+            MachScaling::Acoustic { u: num(&a["u"])? }
+        } else {
+            let d = &c["scaling"]["Diffusive"];
+            MachScaling::Diffusive { u_ref: num(&d["u_ref"])?, n_ref: num(&d["n_ref"])? as usize }
+        };
+        let cfg = Config {
+            n: num(&c["n"])? as usize,
+            operator: known(&c["operator"], &["bgk", "trt", "mrt", "trt-1/4"])?,
+            wall: known(&c["wall"], &["periodic", "staircase", "bfl-linear", "bfl-quadratic", "psm"])?,
+            precision: known(&c["precision"], &["f32", "f64"])?,
+            scaling,
+        };
+        let measurement: Option<Measurement> =
+            serde_json::from_value(p["measurement"].clone()).map_err(|e| format!("measurement: {e}"))?;
+        let status = p["status"].as_str().unwrap_or("").to_string();
+        let r = measurement.ok_or(status);
+        let case = p["case"].as_str().ok_or("point without a case")?;
+        push_point(&mut points, case, p["error_measure"].as_str().unwrap_or(""), cfg, r);
+    }
+    let not_available: Vec<(String, String)> =
+        serde_json::from_value(json["not_available"].clone()).map_err(|e| format!("not_available: {e}"))?;
+    let fidelity = match json["fidelity"].as_str() {
+        Some("quick") => Fidelity::Quick,
+        Some("full") => Fidelity::Full,
+        _ => Fidelity::Default,
+    };
+    let mut study = analyse(fidelity, points, not_available);
+    study.floor_probe = serde_json::from_value(json["floor_probe"].clone()).map_err(|e| format!("floor_probe: {e}"))?;
+    Ok(study)
+}
+
 const COLORS: [(u8, u8, u8); 12] = [
     (31, 119, 180),
     (255, 127, 14),
@@ -569,7 +616,7 @@ pub fn write(study: &AccuracyStudy, out: &Path) -> Result<(), StudyError> {
         }
         let file = format!("accuracy_{case}.png");
         chart.render_png(&dir.join(&file))?;
-        charts.push((case.clone(), file));
+        charts.push((format!("{case}: error against wall time"), file));
     }
     if !study.floor_probe.is_empty() {
         let mut chart = LineChart::new(
@@ -587,10 +634,19 @@ pub fn write(study: &AccuracyStudy, out: &Path) -> Result<(), StudyError> {
                 chart.lines_points(format!("f32, N = {n}"), &x, &y32).lines_points(format!("f64, N = {n}"), &x, &y64);
         }
         chart.render_png(&dir.join("accuracy_f32_floor.png"))?;
-        charts.push(("f32 floor".into(), "accuracy_f32_floor.png".into()));
+        charts.push(("f32 against f64 as the lattice velocity falls".into(), "accuracy_f32_floor.png".into()));
     }
     report::write_section(out, "study-accuracy", "Study: speed against accuracy", &markdown(study, &charts))?;
     Ok(())
+}
+
+/// Wall time for the tables: milliseconds and below in scientific notation.
+fn seconds(s: f64) -> String {
+    if s.is_finite() && s < 0.01 {
+        format!("{} s", format_value(s))
+    } else {
+        format_seconds(s)
+    }
 }
 
 fn short(label: &Option<String>) -> String {
@@ -624,9 +680,9 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
             format_value(100.0 * t.target),
             short(&t.cheapest),
             format_value(t.error),
-            format_seconds(t.wall_seconds),
+            seconds(t.wall_seconds),
             if t.speedup_over_most_accurate.is_finite() {
-                format!("{:.1}×", t.speedup_over_most_accurate)
+                format!("{}×", format_value(t.speedup_over_most_accurate))
             } else {
                 "—".into()
             },
@@ -642,12 +698,12 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
                 t.case,
                 short(&t.most_accurate),
                 format_value(t.most_accurate_error),
-                format_seconds(t.most_accurate_seconds)
+                seconds(t.most_accurate_seconds)
             ));
         }
     }
     s.push_str("### Error model e = a·Δxᵖ + b·Ma² per family\n\n");
-    s.push_str("Least squares on the relative residual (faer QR for a, b; golden-section search for p). f32 points on the f32 floor are left out.\n\n");
+    s.push_str("Least squares on the relative residual with a, b ≥ 0 (faer column-pivoted QR for a, b; golden-section search for p; p is — when the Δx term drops out). f32 points on the f32 floor are left out. A large residual marks a family whose spatial and compressibility errors have opposite signs and cancel at some N: the model adds magnitudes.\n\n");
     s.push_str("| Case | Family | p | a | b | RMS relative residual | Points |\n|---|---|---:|---:|---:|---:|---:|\n");
     for f in &study.fits {
         match &f.model {
@@ -708,7 +764,7 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
         s.push('\n');
     }
     for (case, file) in charts {
-        s.push_str(&format!("![{case}: error against wall time]({}/{file})\n\n", super::STUDY_DIR));
+        s.push_str(&format!("![{case}]({}/{file})\n\n", super::STUDY_DIR));
     }
     s.push_str("<details><summary>Every point</summary>\n\n");
     s.push_str("| Case | Configuration | τ | Ma | Steps | Error | Wall time | Memory (MiB) | MLUPS | Status |\n");
@@ -723,7 +779,7 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
                 m.mach,
                 m.steps,
                 format_value(m.error),
-                format_seconds(m.wall_seconds),
+                seconds(m.wall_seconds),
                 m.memory_bytes / (1u64 << 20) as f64,
                 m.mlups,
                 p.status

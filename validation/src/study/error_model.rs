@@ -3,8 +3,14 @@
 //! Δx is the lattice spacing in units of the case's length (1/N), Ma the lattice Mach number
 //! u/c_s of the run. For a fixed exponent p the model is linear in (a, b); the relative residual
 //! Σ ((a·Δxᵖ + b·Ma²)/e − 1)² is minimised with a column-pivoted QR (faer), so that errors
-//! spanning several decades weigh alike. The exponent is then found by a scan over p ∈ [0.25, 5]
-//! refined by golden-section search on that residual.
+//! spanning several decades weigh alike, under a, b ≥ 0 (both terms are error magnitudes). The
+//! exponent is then found by a scan over p ∈ [0.25, 5] refined by golden-section search on that
+//! residual.
+//!
+//! The model adds magnitudes; a measured error is the magnitude of a signed sum, and where the
+//! spatial and compressibility errors have opposite signs they cancel (the error falls, then
+//! rises with N). The residual reports how far the model is from the data; a large one says
+//! the family has such a cancellation, not that the fit failed.
 
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
@@ -43,31 +49,47 @@ impl ErrorModel {
     }
 }
 
-/// (a, b, residual) of the weighted linear fit at exponent `p`.
+/// (a, b, residual) of the weighted linear fit at exponent `p`, with a, b ≥ 0: the
+/// unconstrained least-squares solution (column-pivoted QR) when both coefficients come out
+/// non-negative, otherwise the better of the two one-term fits (the active-set solution of
+/// the two-variable non-negative problem).
 fn linear_fit(points: &[ModelPoint], p: f64) -> Option<(f64, f64, f64)> {
     let m = points.len();
-    let a = Mat::<f64>::from_fn(m, 2, |i, j| {
-        let q = points[i];
-        if j == 0 {
-            q.dx.powf(p) / q.error
-        } else {
-            q.mach * q.mach / q.error
-        }
-    });
+    let cols = |q: &ModelPoint| [q.dx.powf(p) / q.error, q.mach * q.mach / q.error];
+    let residual = |ca: f64, cb: f64| {
+        let ss: f64 = points
+            .iter()
+            .map(|q| {
+                let c = cols(q);
+                let r = ca * c[0] + cb * c[1] - 1.0;
+                r * r
+            })
+            .sum();
+        (ss / m as f64).sqrt()
+    };
+    let a = Mat::<f64>::from_fn(m, 2, |i, j| cols(&points[i])[j]);
     let rhs = Mat::<f64>::from_fn(m, 1, |_, _| 1.0);
     let x = a.col_piv_qr().solve_lstsq(&rhs);
     let (ca, cb) = (x[(0, 0)], x[(1, 0)]);
-    if !(ca.is_finite() && cb.is_finite()) {
-        return None;
+    if ca.is_finite() && cb.is_finite() && ca >= 0.0 && cb >= 0.0 {
+        return Some((ca, cb, residual(ca, cb)));
     }
-    let ss: f64 = points
-        .iter()
-        .map(|q| {
-            let r = (ca * q.dx.powf(p) + cb * q.mach * q.mach) / q.error - 1.0;
-            r * r
-        })
-        .sum();
-    Some((ca, cb, (ss / m as f64).sqrt()))
+    // One term only: c = Σ x_i / Σ x_i² (the minimiser of Σ (c x_i − 1)², positive).
+    let single = |j: usize| {
+        let (sx, sxx) = points.iter().fold((0.0, 0.0), |(s, ss), q| {
+            let v = cols(q)[j];
+            (s + v, ss + v * v)
+        });
+        if sxx > 0.0 {
+            sx / sxx
+        } else {
+            0.0
+        }
+    };
+    let (a_only, b_only) = (single(0), single(1));
+    let (ra, rb) = (residual(a_only, 0.0), residual(0.0, b_only));
+    let best = if ra <= rb { (a_only, 0.0, ra) } else { (0.0, b_only, rb) };
+    best.2.is_finite().then_some(best)
 }
 
 /// Fits e = a·Δxᵖ + b·Ma² to `points` (those with positive, finite Δx, Ma and e). Needs at
@@ -115,6 +137,8 @@ pub fn fit(points: &[ModelPoint]) -> Option<ErrorModel> {
     }
     let p = 0.5 * (a + b);
     let (ca, cb, r) = linear_fit(&pts, p)?;
+    // Without the Δx term the exponent means nothing.
+    let p = if ca > 0.0 { p } else { f64::NAN };
     Some(ErrorModel { p, a: ca, b: cb, residual: r, points: pts.len() })
 }
 

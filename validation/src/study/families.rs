@@ -98,7 +98,7 @@ impl Config {
 }
 
 /// What one run measured.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Measurement {
     /// Relative error against the case's reference.
     pub error: f64,
