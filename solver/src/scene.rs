@@ -26,6 +26,11 @@ pub const STABLE_GRID_REYNOLDS: [(&str, f64); 3] = [("bgk", 110.0), ("trt", 12.0
 /// Faxén's in the stability study (12.5 % at 3 cells, 28 % at 2; 7 % at 4).
 pub const ACCURATE_RADIUS_CELLS: f64 = 4.0;
 
+/// Most DEM sub-steps per fluid step. Beyond this the DEM, not the fluid, sets the cost of a
+/// step (10⁴ sub-steps of one disc take longer than a 256² fluid step), and a value far above
+/// it is almost always a Δt_DEM typed in the wrong unit; a run with 10⁹ would not finish.
+pub const MAX_DEM_SUBSTEPS: usize = 10_000;
+
 /// A scene that could not be accepted: which field, and what is allowed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneError {
@@ -258,7 +263,11 @@ pub enum SolidCollision {
     Sc1,
     /// Superposition, Strack & Cook's choice.
     Sc2,
-    /// Bounce-back of the non-equilibrium part relative to the solid velocity.
+    /// Bounce-back of the non-equilibrium part relative to the solid velocity. Fixed discs
+    /// only: in a covered cell it sends the fluid momentum relative to the solid, j − ρu_s, to
+    /// −(j − ρu_s) each step (SC1 sends it to 0), so the force on a moving disc alternates and
+    /// grows by 1 + 2ρ_f/ρ_s per step; the explicit coupling diverges for every density ratio
+    /// (measured: step 21 at ρ_s/ρ_f = 2, 74 at 10, 698 at 100, in the paper's settling scene).
     Sc3,
 }
 
@@ -460,6 +469,33 @@ struct SectionProbe {
     velocity_scale: Option<f64>,
     length_scale: Option<f64>,
     output: Option<OutputSpec>,
+}
+
+/// The first pair of discs (i < j) that overlap by more than round-off, and by how much (m):
+/// a sweep along x over discs sorted by their left edge, so that many discs stay cheap.
+fn first_overlap(particles: &[ParticleSpec]) -> Option<(usize, usize, f64)> {
+    let mut order: Vec<usize> = (0..particles.len()).collect();
+    let left = |k: usize| particles[k].center[0] - particles[k].radius;
+    order.sort_by(|&a, &b| left(a).total_cmp(&left(b)));
+    let mut found: Option<(usize, usize, f64)> = None;
+    for (n, &a) in order.iter().enumerate() {
+        let (pa, right) = (&particles[a], particles[a].center[0] + particles[a].radius);
+        for &b in &order[n + 1..] {
+            if left(b) > right {
+                break;
+            }
+            let pb = &particles[b];
+            let d = ((pa.center[0] - pb.center[0]).powi(2) + (pa.center[1] - pb.center[1]).powi(2)).sqrt();
+            let overlap = pa.radius + pb.radius - d;
+            if overlap > 1e-9 * (pa.radius + pb.radius) {
+                let pair = (a.min(b), a.max(b), overlap);
+                if found.is_none_or(|f| (pair.0, pair.1) < (f.0, f.1)) {
+                    found = Some(pair);
+                }
+            }
+        }
+    }
+    found
 }
 
 fn positive(field: &str, v: f64) -> Result<(), SceneError> {
@@ -676,7 +712,26 @@ fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneError> {
                 format!("must divide lattice.dt into a whole number of sub-steps (Δt/Δt_DEM = {ratio})"),
             ));
         }
+        if n > MAX_DEM_SUBSTEPS as f64 {
+            return Err(SceneError::new(
+                "dem.dt",
+                format!(
+                    "gives {n:e} DEM sub-steps per fluid step; at most {MAX_DEM_SUBSTEPS} are allowed (dem.dt ≥ lattice.dt / {MAX_DEM_SUBSTEPS} = {:e} s)",
+                    s.lattice.dt / MAX_DEM_SUBSTEPS as f64
+                ),
+            ));
+        }
         dem_substeps = n as usize;
+        let walls: Vec<(&str, usize, f64)> = [
+            ("west", &s.boundaries.west, 0, 0.0),
+            ("east", &s.boundaries.east, 0, lx),
+            ("south", &s.boundaries.south, 1, 0.0),
+            ("north", &s.boundaries.north, 1, ly),
+        ]
+        .into_iter()
+        .filter(|(_, b, _, _)| matches!(b, BoundarySpec::Wall | BoundarySpec::MovingWall { .. }))
+        .map(|(name, _, axis, at)| (name, axis, at))
+        .collect();
         for (k, p) in s.particles.iter().enumerate() {
             let f = format!("particles[{k}]");
             finite2(&format!("{f}.center"), p.center)?;
@@ -691,6 +746,36 @@ fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneError> {
                     format!("{f}.center"),
                     format!("must lie in the domain [0, {lx}] × [0, {ly}] m"),
                 ));
+            }
+            if !p.fixed && s.coupling.solid_collision == SolidCollision::Sc3 {
+                return Err(SceneError::new(
+                    "coupling.solid_collision",
+                    format!("sc3 is for fixed discs only, and {f} moves: its force on a moving disc grows by 1 + 2ρ_f/ρ_s every step (the run diverges within tens of steps); use sc1 or sc2, or set {f}.fixed"),
+                ));
+            }
+            if 2.0 * p.radius >= lx.min(ly) {
+                return Err(SceneError::new(
+                    format!("{f}.radius"),
+                    format!(
+                        "is {} m; a disc must fit in the domain: radius < {} m (half the smaller side)",
+                        p.radius,
+                        0.5 * lx.min(ly)
+                    ),
+                ));
+            }
+            for &(side, axis, at) in &walls {
+                let gap = (p.center[axis] - at).abs() - p.radius;
+                // Touching is allowed (gap 0 up to round-off); overlap starts a contact at a
+                // force the scene did not ask for.
+                if gap < -1e-9 * p.radius {
+                    return Err(SceneError::new(
+                        format!("{f}.center"),
+                        format!(
+                            "puts the disc {:e} m into the {side} wall; its centre must be at least the radius ({} m) from a wall side",
+                            -gap, p.radius
+                        ),
+                    ));
+                }
             }
             if p.radius < 2.0 * s.lattice.dx {
                 warnings.push(format!(
@@ -715,6 +800,12 @@ fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneError> {
                 }
             }
         }
+    }
+    if let Some((i, j, overlap)) = first_overlap(&s.particles) {
+        return Err(SceneError::new(
+            format!("particles[{j}].center"),
+            format!("puts the disc {overlap:e} m into particles[{i}]; discs may touch but not overlap at the start"),
+        ));
     }
     positive("output.every", s.output.every)?;
     for (k, p) in s.output.probes.iter().enumerate() {

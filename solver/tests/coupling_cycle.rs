@@ -92,3 +92,27 @@ fn coasting_disc_in_a_periodic_box_conserves_total_momentum() {
     let err = (p1[0] - p0[0]).abs().max((p1[1] - p0[1]).abs());
     assert!(err < 1e-12 * disc0.norm(), "total momentum {p0:?} → {p1:?}");
 }
+
+/// Why scene validation refuses SC3 for moving discs: the explicit coupling is unstable. In a
+/// covered cell SC3 maps j − ρu_s to −(j − ρu_s), so d = u_s − u_fluid obeys
+/// d' = −(1 + 2ρ_f/ρ_s) d. The run must stop with a divergence report (step, node), not a panic,
+/// and SC1 (d' = −(ρ_f/ρ_s) d) must stay well behaved on the same scene.
+#[test]
+fn sc3_on_a_moving_disc_diverges_and_is_reported_while_sc1_settles() {
+    use solver::scene::SolidCollision;
+    let checked = scene_file("settling-paper.json").check(&Limits::default()).unwrap();
+    let mut sc3 = checked.clone();
+    sc3.scene.coupling.solid_collision = SolidCollision::Sc3;
+    let mut sim = Simulation::<f64>::from_scene(&sc3).unwrap();
+    let diverged = (0..200).find_map(|k| sim.step().err().map(|e| (k, e.to_string())));
+    let (k, message) = diverged.expect("SC3 on a moving disc should diverge within 200 steps");
+    // Growth 1 + 2ρ_f/ρ_s = 2 per step from |d| ~ 1e-5: about 15–40 steps to reach c_s.
+    assert!((5..100).contains(&k), "diverged at step {k}: {message}");
+    assert!(message.contains("step") && message.contains("node"), "{message}");
+    let mut sim = Simulation::<f64>::from_scene(&checked).unwrap();
+    for _ in 0..200 {
+        sim.step().unwrap();
+    }
+    let v = sim.particles.as_ref().unwrap().dem().discs()[0].velocity;
+    assert!(v.y < 0.0 && v.norm() < 0.05, "SC1 disc velocity {v:?} m/s");
+}

@@ -142,3 +142,68 @@ fn the_example_scenes_are_valid() {
     }
     assert!(n >= 2);
 }
+
+/// The paper's settling scene with `edit` applied to its JSON.
+fn settling_with(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/settling-paper.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    edit(&mut v);
+    v.to_string()
+}
+
+#[test]
+fn dem_sub_steps_beyond_the_cap_are_refused() {
+    // Δt / Δt_DEM = 3.6e-5 / 3.6e-14 = 1e9 sub-steps: a run that would never end.
+    let e = error_of(&settling_with(|v| v["dem"]["dt"] = serde_json::json!(3.6e-14)));
+    assert_eq!(e.field, "dem.dt");
+    assert!(e.message.contains(&format!("at most {}", solver::scene::MAX_DEM_SUBSTEPS)), "{e}");
+    // The cap itself is accepted.
+    let dt = 3.6e-5 / solver::scene::MAX_DEM_SUBSTEPS as f64;
+    let ok = settling_with(|v| v["dem"]["dt"] = serde_json::json!(dt));
+    let c = Scene::from_json(&ok).unwrap().check(&Limits::default()).unwrap();
+    assert_eq!(c.derived.dem_substeps, solver::scene::MAX_DEM_SUBSTEPS);
+}
+
+#[test]
+fn a_disc_that_does_not_fit_the_domain_is_refused() {
+    // The channel is 30 × 0.6 mm = 18 mm wide: a 9 mm radius no longer fits.
+    let e = error_of(&settling_with(|v| v["particles"][0]["radius"] = serde_json::json!(0.009)));
+    assert_eq!(e.field, "particles[0].radius");
+    assert!(e.message.contains("radius < 0.009 m"), "{e}");
+    let e = error_of(&settling_with(|v| v["particles"][0]["radius"] = serde_json::json!(1.0)));
+    assert_eq!(e.field, "particles[0].radius");
+}
+
+#[test]
+fn a_disc_overlapping_a_wall_is_refused_but_touching_is_allowed() {
+    let e = error_of(&settling_with(|v| v["particles"][0]["center"] = serde_json::json!([0.005, 0.378])));
+    assert_eq!(e.field, "particles[0].center");
+    assert!(e.message.contains("west wall"), "{e}");
+    let touching = settling_with(|v| v["particles"][0]["center"] = serde_json::json!([0.006, 0.378]));
+    Scene::from_json(&touching).unwrap().check(&Limits::default()).unwrap();
+}
+
+#[test]
+fn overlapping_discs_are_refused_and_the_pair_named() {
+    let disc = |x: f64, y: f64| serde_json::json!({"center": [x, y], "radius": 0.003, "density": 2000.0});
+    let e = error_of(&settling_with(|v| {
+        v["particles"] = serde_json::json!([disc(0.009, 0.1), disc(0.009, 0.2), disc(0.009, 0.205)]);
+    }));
+    assert_eq!(e.field, "particles[2].center");
+    assert!(e.message.contains("particles[1]"), "{e}");
+    // Touching discs are accepted.
+    let ok = settling_with(|v| v["particles"] = serde_json::json!([disc(0.009, 0.1), disc(0.009, 0.106)]));
+    Scene::from_json(&ok).unwrap().check(&Limits::default()).unwrap();
+}
+
+#[test]
+fn sc3_is_refused_for_moving_discs_and_accepted_for_fixed_ones() {
+    let e = error_of(&settling_with(|v| v["coupling"]["solid_collision"] = serde_json::json!("sc3")));
+    assert_eq!(e.field, "coupling.solid_collision");
+    assert!(e.message.contains("fixed discs only"), "{e}");
+    let fixed = settling_with(|v| {
+        v["coupling"]["solid_collision"] = serde_json::json!("sc3");
+        v["particles"][0]["fixed"] = serde_json::json!(true);
+    });
+    Scene::from_json(&fixed).unwrap().check(&Limits::default()).unwrap();
+}
