@@ -6,10 +6,12 @@
 #
 # Needs python3 (3.11 tested) with venv + pip and access to PyPI. Creates
 # .venv/ here (git-ignored), installs requirements.txt, then runs each script
-# single-threaded (the machine is shared). Approximate run times on one core
-# of a loaded 2-core machine: stokes_wall_correction ~3 min,
-# schaefer_turek_2d1 ~20 min (finest level ~580k unknowns, ~8 GB RAM),
-# settling_terminal ~30 min. Each script writes its JSON when it finishes.
+# single-threaded (the machine is shared). Measured end to end on 2026-12-13 from
+# a fresh clone (new .venv, pip install included, an LBM job running beside it):
+# 12 min 47 s wall; stokes_wall_correction 71 s, schaefer_turek_2d1 175 s
+# (finest level ~580k unknowns, ~8 GB RAM), settling_terminal 500 s. Every
+# number in the three JSON files came out identical to the committed ones
+# (only run times and dates differ). Each script writes its JSON when it finishes.
 set -euo pipefail
 cd "$(dirname "$0")"
 

@@ -30,7 +30,8 @@ Elements and meshes
     Finest level: about 2e5 unknowns.
 
 Run time
-    About 5 minutes on one (shared) core (the finest level dominates); see
+    3-10 minutes on one (shared) core (174 s in the fresh run.sh of 2026-12-13;
+    the finest level dominates); see
     "run_time_s" in the JSON.
 
 How to rerun

@@ -35,7 +35,8 @@ Elements and meshes
     Newton iteration, each solve started from the previous one.
 
 Run time
-    About 20-30 minutes on one core (see "run_time_s" in the JSON).
+    8-15 minutes on one core (500 s in the fresh run.sh of 2026-12-13, 843 s
+    on a busier day; see "run_time_s" in the JSON).
 
 How to rerun
     bash run.sh            or, in the venv:   python settling_terminal.py

@@ -30,7 +30,7 @@ Meshes
     (same family as settling_terminal.py).
 
 Run time
-    About 2-4 minutes on one core.
+    1-3 minutes on one core (69 s in the fresh run.sh of 2026-12-13).
 
 How to rerun
     bash run.sh            or, in the venv:   python stokes_wall_correction.py
