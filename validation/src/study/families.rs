@@ -26,13 +26,18 @@ pub const MRT_S_EPS: f64 = 1.54;
 /// The collision operators of the study.
 pub const OPERATORS: [&str; 3] = ["bgk", "trt", "mrt"];
 
-/// The operator `name` ("bgk", "trt", "mrt") at relaxation time `tau`, with the scene defaults;
-/// "trt-1/4" is TRT with the stability choice Λ = 1/4 (stability maps only).
+/// The operator `name` ("bgk", "trt", "mrt") at relaxation time `tau`, with the scene defaults.
+/// Stability maps only: "trt-1/4" is TRT with the stability choice Λ = 1/4; "trt-odd-1" is TRT
+/// with the odd relaxation time fixed at τ⁻ = 1 (Λ = (τ − ½)/2) instead of a fixed Λ, which
+/// sends τ⁻ to infinity as τ → ½; "mrt-ll" is MRT with Lallemand & Luo's (2000) fixed rates
+/// s_e = 1.64, s_ε = 1.54, s_q = 1.9 instead of s_q from Λ.
 pub fn operator<T: Real>(name: &str, tau: f64) -> CollisionOperator<T> {
     match name {
         "bgk" => CollisionOperator::Bgk(Bgk::new(tau)),
         "trt" => CollisionOperator::Trt(Trt::new(tau, MAGIC)),
         "trt-1/4" => CollisionOperator::Trt(Trt::new(tau, 0.25)),
+        "trt-odd-1" => CollisionOperator::Trt(Trt::new(tau, 0.5 * (tau - 0.5))),
+        "mrt-ll" => CollisionOperator::Mrt(Mrt::new(tau, MRT_S_E, MRT_S_EPS, 1.9)),
         _ => CollisionOperator::Mrt(Mrt::new(tau, MRT_S_E, MRT_S_EPS, Mrt::<f64>::s_q_from_magic(tau, MAGIC))),
     }
 }

@@ -23,7 +23,7 @@ use serde::Serialize;
 use std::path::Path;
 
 /// The operators of the shear-layer maps: the study's three and TRT with Λ = 1/4.
-pub const SHEAR_LAYER_OPERATORS: [&str; 4] = ["bgk", "trt", "mrt", "trt-1/4"];
+pub const SHEAR_LAYER_OPERATORS: [&str; 6] = ["bgk", "trt", "mrt", "trt-1/4", "trt-odd-1", "mrt-ll"];
 
 /// The velocities at which the minimum stable τ is reported.
 pub const REPORT_VELOCITIES: [f64; 2] = [0.05, 0.1];
@@ -288,7 +288,7 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
             "cylinder: Schäfer–Turek channel at {} cells per diameter, staircase walls, peak inflow u, Re = Ū D/ν = 2uN/(τ − ½), sin² ramp over 2 D/Ū, run for {} D/Ū, f64",
             g.cylinder_n, g.cylinder_times
         ),
-        "operators: BGK; TRT with Λ = 3/16; MRT (Lallemand & Luo) with s_e = 1.64, s_ε = 1.54, s_q from Λ = 3/16 — the scene defaults; on the shear layer also TRT with Λ = 1/4 (trt-1/4)".into(),
+        "operators: BGK; TRT with Λ = 3/16; MRT (Lallemand & Luo) with s_e = 1.64, s_ε = 1.54, s_q from Λ = 3/16 — the scene defaults; on the shear layer also TRT with Λ = 1/4 (trt-1/4), TRT with τ⁻ = 1 fixed, i.e. Λ = (τ − ½)/2 (trt-odd-1), and MRT with Lallemand & Luo's fixed rates s_e = 1.64, s_ε = 1.54, s_q = 1.9 (mrt-ll)".into(),
     ];
     StabilityStudy {
         fidelity: fidelity.name(),
