@@ -94,3 +94,36 @@ fn running_the_example_couette_scene_writes_vtk_csv_and_json() {
     }
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn running_a_particle_scene_records_each_disc_in_the_csv() {
+    let dir = temp("disc");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/settling-paper.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    // 0.1 s: 2778 steps of 30 × 650 nodes.
+    v["duration"] = serde_json::json!(0.1);
+    v["output"]["every"] = serde_json::json!(0.01);
+    let scene = dir.join("s.json");
+    std::fs::write(&scene, v.to_string()).unwrap();
+    let out = dir.join("out");
+    let o = lbdem().arg("run").arg(&scene).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name}: {header:?}"));
+    let (y, vy, fy) = (col("disc0_y_m"), col("disc0_vy_m_s"), col("disc0_fy_hydro_n"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    // Released at rest at y = 0.378 m; after 0.1 s it sinks, and the fluid pushes back up.
+    assert_eq!(first[y], 0.378);
+    assert!(last[y] < first[y] && last[vy] < 0.0 && last[fy] > 0.0, "{last:?}");
+    // By 0.1 s the disc barely accelerates (m dv/dt ≈ 0.2 % of its weight), so the recorded
+    // hydrodynamic force must carry its buoyant weight (ρ_s − ρ_f)πr²g = 1.108 N/m: 2 %.
+    let weight = 1000.0 * std::f64::consts::PI * 0.006f64.powi(2) * 9.8;
+    assert!((last[fy] - weight).abs() < 0.02 * weight, "F_y = {} N/m, weight {weight}", last[fy]);
+    // Free fall under buoyancy-reduced gravity would reach g(1 − ρ_f/ρ_s)t = 0.49 m/s.
+    assert!(last[vy] > -0.1 * 0.49, "{}", last[vy]);
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -11,7 +11,9 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Samples total mass, the maximum speed and the probes.
+/// Samples total mass, the maximum speed, the probes and, per disc, its centre, velocity,
+/// angular velocity and the hydrodynamic force of the last fluid step (SI, per unit depth
+/// unless the scene sets a thickness).
 struct TimeSeries {
     probes: Vec<[f64; 2]>,
     header: String,
@@ -19,10 +21,16 @@ struct TimeSeries {
 }
 
 impl TimeSeries {
-    fn new(probes: Vec<[f64; 2]>) -> Self {
+    fn new(probes: Vec<[f64; 2]>, discs: usize) -> Self {
         let mut header = String::from("time_s,mass_lattice,max_speed_m_s");
         for k in 0..probes.len() {
             let _ = write!(header, ",probe{k}_density_kg_m3,probe{k}_ux_m_s,probe{k}_uy_m_s");
+        }
+        for k in 0..discs {
+            let _ = write!(
+                header,
+                ",disc{k}_x_m,disc{k}_y_m,disc{k}_vx_m_s,disc{k}_vy_m_s,disc{k}_omega_rad_s,disc{k}_fx_hydro_n,disc{k}_fy_hydro_n"
+            );
         }
         Self { probes, header, rows: Vec::new() }
     }
@@ -53,6 +61,17 @@ impl<T: Real> Observer<T> for TimeSeries {
         for p in &self.probes {
             let (rho, u) = sim.probe(*p);
             let _ = write!(row, ",{rho:.9e},{:.9e},{:.9e}", u[0], u[1]);
+        }
+        if let Some(p) = &sim.particles {
+            let loads = p.hydrodynamic_loads();
+            for (k, d) in p.dem().discs().iter().enumerate() {
+                let f = loads.get(k).map(|l| [l.force.x, l.force.y]).unwrap_or([0.0, 0.0]);
+                let _ = write!(
+                    row,
+                    ",{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+                    d.position.x, d.position.y, d.velocity.x, d.velocity.y, d.angular_velocity, f[0], f[1]
+                );
+            }
         }
         self.rows.push(row);
     }
@@ -137,7 +156,8 @@ fn execute<T: Real>(
     checked: &solver::scene::CheckedScene,
 ) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut series = TimeSeries::new(probes);
+    let discs = sim.particles.as_ref().map(|p| p.dem().discs().len()).unwrap_or(0);
+    let mut series = TimeSeries::new(probes, discs);
     let bar = super::progress_bar(sim.derived.steps);
     let start = Instant::now();
     let outcome = {

@@ -188,9 +188,11 @@ pub fn taylor_green_matrix(fidelity: Fidelity) -> Vec<Config> {
 }
 
 /// The cylinder configurations of a fidelity (none in the quick variant: `cylinder-2d1`'s own
-/// test covers it). Default (about 20 minutes): TRT × every wall × both scalings, BGK and MRT
-/// with interpolated walls at acoustic scaling, f32 for TRT with interpolated walls at both
-/// scalings; full: every operator × wall × scaling in f64 and TRT × wall × scaling in f32.
+/// test covers it). Default (about 30 minutes): TRT × every wall × both scalings, BGK and MRT
+/// with linear interpolated walls at acoustic scaling, f32 for TRT with linear interpolated
+/// walls at both scalings, and quadratic interpolated walls at the case's own lower-Mach
+/// diffusive scaling; full: every operator × wall × scaling in f64 and TRT × wall × scaling in
+/// f32, plus that family.
 pub fn cylinder_matrix(fidelity: Fidelity) -> Vec<Config> {
     let ns: Vec<usize> = match fidelity {
         Fidelity::Quick => return Vec::new(),
@@ -217,6 +219,9 @@ pub fn cylinder_matrix(fidelity: Fidelity) -> Vec<Config> {
             families.push(("trt", wall, "f32", diffusive));
         }
     }
+    // The scaling of `cylinder-2d1` itself (u = 0.05 at N = 10, then diffusive): at N = 40 its
+    // Ma² term is a quarter of the other diffusive family's, which is what 0.1 % needs.
+    families.push(("trt", "bfl-quadratic", "f64", MachScaling::Diffusive { u_ref: 0.05, n_ref: 10 }));
     let mut out = Vec::new();
     for (operator, wall, precision, scaling) in families {
         for &n in &ns {
@@ -564,7 +569,7 @@ pub fn reanalyse(out: &Path) -> Result<AccuracyStudy, String> {
     Ok(study)
 }
 
-const COLORS: [(u8, u8, u8); 12] = [
+const COLORS: [(u8, u8, u8); 14] = [
     (31, 119, 180),
     (255, 127, 14),
     (44, 160, 44),
@@ -577,6 +582,8 @@ const COLORS: [(u8, u8, u8); 12] = [
     (23, 190, 207),
     (174, 199, 232),
     (255, 187, 120),
+    (0, 0, 0),
+    (152, 223, 138),
 ];
 
 /// Writes `accuracy.json`, one chart per case and the README section into `out`.

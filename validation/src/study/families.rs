@@ -246,7 +246,7 @@ fn initialise_taylor_green<T: Real>(fluid: &mut Fluid<T>, n: usize, u0: f64, tau
 // Cylinder
 
 /// The wall treatments of the cylinder family.
-pub const CYLINDER_WALLS: [&str; 3] = ["staircase", "bfl-linear", "psm"];
+pub const CYLINDER_WALLS: [&str; 4] = ["staircase", "bfl-linear", "bfl-quadratic", "psm"];
 
 fn treatment(wall: &str) -> Treatment {
     match wall {
