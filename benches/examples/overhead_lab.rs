@@ -7,7 +7,8 @@ fn main() {
     let n: usize = a[1].parse().unwrap();
     let rounds: usize = a[2].parse().unwrap();
     let steps: usize = a[3].parse().unwrap();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let threads: usize = std::env::var("THREADS").ok().and_then(|t| t.parse().ok()).unwrap_or(1);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let mut fluid = Fluid::<f64>::new(n, n, CollisionOperator::Bgk(Bgk::new(0.8)), &Sides::periodic(), None, None);
     let layout = *fluid.layout();
     let mut src = fluid.populations().to_vec();

@@ -1,9 +1,10 @@
 //! `Fluid`: the populations of one domain, its operator, body force and boundary links, and the
 //! step that ties them together.
 
-use super::boundary::{apply_links, build_links, Link, Sides};
+use super::boundary::{build_links, Link, Sides};
 use super::collision::{Collide, CollisionOperator};
 use super::layout::Layout;
+use super::link_plan::LinkPlan;
 use super::stream_collide::stream_collide;
 use crate::lattice::{equilibrium, moments, CS2, Q, W};
 use crate::real::Real;
@@ -41,7 +42,7 @@ pub struct Fluid<T: Real> {
     dst: Vec<T>,
     operator: CollisionOperator<T>,
     force: Option<[T; 2]>,
-    links: Vec<Link<T>>,
+    links: LinkPlan<T>,
     solid: Option<Vec<bool>>,
     solid_nodes: Vec<usize>,
     inflow_scale: T,
@@ -60,7 +61,7 @@ impl<T: Real> Fluid<T> {
         force: Option<[f64; 2]>,
     ) -> Self {
         let layout = Layout::new(nx, ny);
-        let links = build_links(&layout, sides, solid.as_deref());
+        let links = LinkPlan::new(build_links(&layout, sides, solid.as_deref()));
         let solid_nodes = solid
             .as_ref()
             .map(|m| {
@@ -97,8 +98,8 @@ impl<T: Real> Fluid<T> {
     ) -> Self {
         let mut fluid = Self::new(nx, ny, operator, sides, solid, force);
         let replaced: std::collections::HashSet<usize> = links.iter().map(|l| l.to).collect();
-        let rest = std::mem::take(&mut fluid.links).into_iter().filter(|l| !replaced.contains(&l.to));
-        fluid.links = links.into_iter().chain(rest).collect();
+        let rest = fluid.links.links().iter().copied().filter(|l| !replaced.contains(&l.to));
+        fluid.links = LinkPlan::new(links.into_iter().chain(rest).collect());
         fluid
     }
 
@@ -211,7 +212,7 @@ impl<T: Real> Fluid<T> {
         overlay: impl FnOnce(&[T], &mut [T], &Layout, &CollisionOperator<T>),
     ) -> Result<(), Divergence> {
         let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
-        apply_links(&mut self.src, &self.layout, &self.links, self.inflow_scale, force);
+        self.links.apply(&mut self.src, &self.layout, self.inflow_scale, force);
         let bad = match (self.operator, self.force) {
             (CollisionOperator::Bgk(c), None) => self.kernel::<_, false>(&c),
             (CollisionOperator::Bgk(c), Some(_)) => self.kernel::<_, true>(&c),

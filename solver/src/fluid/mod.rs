@@ -7,6 +7,7 @@ pub mod curved;
 pub mod domain;
 pub mod forcing;
 pub mod layout;
+pub mod link_plan;
 pub mod momentum_exchange;
 pub mod obstacle;
 pub mod probe;

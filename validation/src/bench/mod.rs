@@ -236,7 +236,7 @@ impl Settings {
                 memory_n: 2048,
                 sweep: vec![64, 128, 256, 512, 1024, 2048],
                 warmup: 1,
-                rounds: 7,
+                rounds: 15,
                 target: 0.1,
                 stream_bytes: 256 << 20,
             }

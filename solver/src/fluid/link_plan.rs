@@ -1,0 +1,170 @@
+//! The boundary links in execution form: runs of periodic halo copies merged into strided
+//! block copies, every other rule applied link by link in its original order.
+//!
+//! Why: on a small periodic domain the halo copies are a few thousand single links, applied
+//! serially before the parallel kernel. One by one they cost about 4 % of a 256² step on one
+//! thread and twice that share on two (measured with `benches/examples/overhead_lab.rs`); as
+//! row copies (north and south halos are contiguous in each plane) and strided column copies
+//! they cost a fraction of that.
+
+use super::boundary::{apply_links, Link, LinkRule};
+use super::layout::Layout;
+use crate::real::Real;
+
+/// One step of a plan.
+#[derive(Clone, Debug)]
+enum Step {
+    /// f[to + k·to_stride] = f[from + k·from_stride] for k < len.
+    Copy { to: usize, from: usize, len: usize, to_stride: usize, from_stride: isize },
+    /// `links[start..end]`, one by one, in order.
+    Rules { start: usize, end: usize },
+}
+
+/// The links of a domain and the order they are applied in.
+#[derive(Clone, Debug)]
+pub struct LinkPlan<T> {
+    links: Vec<Link<T>>,
+    steps: Vec<Step>,
+    /// Every index the plan touches is below this.
+    bound: usize,
+}
+
+impl<T: Real> LinkPlan<T> {
+    /// Plans `links` (in the order [`apply_links`] would apply them). A maximal block of
+    /// consecutive `Copy` links is reordered (sorted by target) and merged into strided runs
+    /// only when no link of the block reads what another one writes, so the result is the same
+    /// as applying the links in order.
+    pub fn new(links: Vec<Link<T>>) -> Self {
+        let mut steps = Vec::new();
+        let mut bound = 0;
+        for l in &links {
+            bound = bound.max(l.to + 1);
+            let reads: &[usize] = match &l.rule {
+                LinkRule::Copy { from } | LinkRule::BounceBack { from } => std::slice::from_ref(from),
+                LinkRule::MovingWall { from, .. } | LinkRule::Inflow { from, .. } => std::slice::from_ref(from),
+                LinkRule::Interpolated { from, .. } => from,
+                LinkRule::Pressure { .. } => &[],
+            };
+            for &r in reads {
+                bound = bound.max(r + 1);
+            }
+        }
+        let is_copy = |l: &Link<T>| matches!(l.rule, LinkRule::Copy { .. });
+        let mut k = 0;
+        while k < links.len() {
+            let start = k;
+            let copy = is_copy(&links[k]);
+            while k < links.len() && is_copy(&links[k]) == copy {
+                k += 1;
+            }
+            if copy {
+                match copy_runs(&links[start..k]) {
+                    Some(runs) => steps.extend(runs),
+                    None => steps.push(Step::Rules { start, end: k }),
+                }
+            } else {
+                steps.push(Step::Rules { start, end: k });
+            }
+        }
+        Self { links, steps, bound }
+    }
+
+    pub fn links(&self) -> &[Link<T>] {
+        &self.links
+    }
+
+    /// Fills the links into `f` (see [`apply_links`] for `inflow_scale` and `force`).
+    pub fn apply(&self, f: &mut [T], layout: &Layout, inflow_scale: T, force: (T, T)) {
+        assert!(f.len() >= self.bound, "population buffer shorter than the links it was planned for");
+        for s in &self.steps {
+            match *s {
+                Step::Copy { to, from, len, to_stride: 1, from_stride: 1 } => f.copy_within(from..from + len, to),
+                Step::Copy { to, from, len, to_stride, from_stride } => {
+                    for k in 0..len {
+                        let (t, s) = (to + k * to_stride, (from as isize + k as isize * from_stride) as usize);
+                        // SAFETY: `new` checked every target and source of the run against
+                        // `bound`, and `f` is at least that long (asserted above).
+                        unsafe { *f.get_unchecked_mut(t) = *f.get_unchecked(s) };
+                    }
+                }
+                Step::Rules { start, end } => apply_links(f, layout, &self.links[start..end], inflow_scale, force),
+            }
+        }
+    }
+}
+
+/// The block of `Copy` links as strided runs, or `None` when a link reads another's target.
+fn copy_runs<T>(block: &[Link<T>]) -> Option<Vec<Step>> {
+    let from_of = |l: &Link<T>| match l.rule {
+        LinkRule::Copy { from } => from,
+        _ => unreachable!("a copy block holds only copies"),
+    };
+    let mut pairs: Vec<(usize, usize)> = block.iter().map(|l| (l.to, from_of(l))).collect();
+    pairs.sort_unstable();
+    if pairs.windows(2).any(|w| w[0].0 == w[1].0)
+        || pairs.iter().any(|p| pairs.binary_search_by_key(&p.1, |q| q.0).is_ok())
+    {
+        return None;
+    }
+    let mut runs = Vec::new();
+    let mut k = 0;
+    while k < pairs.len() {
+        let (to, from) = pairs[k];
+        let mut len = 1;
+        let (mut ts, mut fs) = (0usize, 0isize);
+        if k + 1 < pairs.len() {
+            ts = pairs[k + 1].0 - to;
+            fs = pairs[k + 1].1 as isize - from as isize;
+            while k + len < pairs.len()
+                && pairs[k + len].0 == to + len * ts
+                && pairs[k + len].1 as isize == from as isize + len as isize * fs
+            {
+                len += 1;
+            }
+        }
+        if len == 1 {
+            (ts, fs) = (1, 1);
+        }
+        runs.push(Step::Copy { to, from, len, to_stride: ts, from_stride: fs });
+        k += len;
+    }
+    Some(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::boundary::{build_links, SideCondition, Sides};
+
+    fn filled(layout: &Layout) -> Vec<f64> {
+        (0..layout.len()).map(|k| (k as f64 * 0.618).sin()).collect()
+    }
+
+    #[test]
+    fn the_plan_fills_exactly_what_the_links_fill_in_order() {
+        let layout = Layout::new(13, 7);
+        let mut solid = [false; 13 * 7];
+        solid[3 * 13 + 5] = true;
+        let walls = Sides::channel(SideCondition::Wall, SideCondition::Wall);
+        for (sides, mask) in
+            [(Sides::periodic(), None), (Sides::periodic(), Some(&solid[..])), (walls, Some(&solid[..]))]
+        {
+            let links = build_links::<f64>(&layout, &sides, mask);
+            let plan = LinkPlan::new(links.clone());
+            let (mut a, mut b) = (filled(&layout), filled(&layout));
+            apply_links(&mut a, &layout, &links, 1.0, (0.0, 0.0));
+            plan.apply(&mut b, &layout, 1.0, (0.0, 0.0));
+            assert!(a == b, "plan and links differ");
+        }
+    }
+
+    #[test]
+    fn periodic_halo_copies_become_a_few_runs() {
+        let layout = Layout::new(256, 256);
+        let links = build_links::<f64>(&layout, &Sides::periodic(), None);
+        let plan = LinkPlan::new(links);
+        let runs = plan.steps.iter().filter(|s| matches!(s, Step::Copy { .. })).count();
+        // 4 sides × 3 directions × (one run along the side + the wrapped ends) and the corners.
+        assert!(runs < 100, "{runs} runs for {} links", plan.links().len());
+    }
+}
