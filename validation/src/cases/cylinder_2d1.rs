@@ -33,9 +33,10 @@ const SOURCE: &str = "Schäfer & Turek (1996), DFG benchmark 2D-1 (FeatFlow refe
 
 /// Steady-state tolerance on the relative spread of C_D over the last 10 % of a run.
 pub const STEADY_TOL: f64 = 1e-6;
-/// Longest physical time of a run (s): the coarsest runs, started from rest, need about 20–30 s;
-/// runs started from the converged run at N/2 need 4–16 s (measured up to N = 40).
+/// Longest physical time of a run (s) started from rest: the coarsest runs need about 20–30 s.
 pub const MAX_TIME: f64 = 40.0;
+/// Longest physical time of a run (s) started from the converged run at N/2, which needs
+/// 4–16 s (measured up to N = 40).
 pub const MAX_TIME_SEQUENCED: f64 = 20.0;
 /// The FEM lines of `reference-data/fem/schaefer_turek_2d1.py`.
 pub const FEM_LINES: [&str; 5] = ["x=0.15", "x=0.25", "x=0.3", "x=0.5", "x=1.0"];

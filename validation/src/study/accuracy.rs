@@ -88,7 +88,7 @@ pub struct PrecisionComparison {
 }
 
 /// One velocity of the f32 floor probe: the same vortex in both precisions.
-#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct FloorPoint {
     pub n: usize,
     pub u: f64,
@@ -520,53 +520,6 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
         not_available,
         notes,
     }
-}
-
-/// Re-fits and re-draws a study from its `DIR/study/accuracy.json` without re-running it (for
-/// a change in the analysis): the points, the f32 floor probe and the "not available" notes
-/// are read back, everything else is recomputed.
-pub fn reanalyse(out: &Path) -> Result<AccuracyStudy, String> {
-    let path = out.join(super::STUDY_DIR).join("accuracy.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    fn known(v: &serde_json::Value, names: &[&'static str]) -> Result<&'static str, String> {
-        let s = v.as_str().ok_or_else(|| format!("expected a string, got {v}"))?;
-        names.iter().copied().find(|n| *n == s).ok_or_else(|| format!("unknown name {s:?}"))
-    }
-    let num = |v: &serde_json::Value| v.as_f64().ok_or_else(|| format!("expected a number, got {v}"));
-    let mut points = Vec::new();
-    for p in json["points"].as_array().ok_or("no `points`")? {
-        let c = &p["config"];
-        let scaling = if let Some(a) = c["scaling"].get("Acoustic") {
-            MachScaling::Acoustic { u: num(&a["u"])? }
-        } else {
-            let d = &c["scaling"]["Diffusive"];
-            MachScaling::Diffusive { u_ref: num(&d["u_ref"])?, n_ref: num(&d["n_ref"])? as usize }
-        };
-        let cfg = Config {
-            n: num(&c["n"])? as usize,
-            operator: known(&c["operator"], &["bgk", "trt", "mrt", "trt-1/4"])?,
-            wall: known(&c["wall"], &["periodic", "staircase", "bfl-linear", "bfl-quadratic", "psm"])?,
-            precision: known(&c["precision"], &["f32", "f64"])?,
-            scaling,
-        };
-        let measurement: Option<Measurement> =
-            serde_json::from_value(p["measurement"].clone()).map_err(|e| format!("measurement: {e}"))?;
-        let status = p["status"].as_str().unwrap_or("").to_string();
-        let r = measurement.ok_or(status);
-        let case = p["case"].as_str().ok_or("point without a case")?;
-        push_point(&mut points, case, p["error_measure"].as_str().unwrap_or(""), cfg, r);
-    }
-    let not_available: Vec<(String, String)> =
-        serde_json::from_value(json["not_available"].clone()).map_err(|e| format!("not_available: {e}"))?;
-    let fidelity = match json["fidelity"].as_str() {
-        Some("quick") => Fidelity::Quick,
-        Some("full") => Fidelity::Full,
-        _ => Fidelity::Default,
-    };
-    let mut study = analyse(fidelity, points, not_available);
-    study.floor_probe = serde_json::from_value(json["floor_probe"].clone()).map_err(|e| format!("floor_probe: {e}"))?;
-    Ok(study)
 }
 
 const COLORS: [(u8, u8, u8); 14] = [

@@ -103,7 +103,7 @@ impl Config {
 }
 
 /// What one run measured.
-#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct Measurement {
     /// Relative error against the case's reference.
     pub error: f64,
