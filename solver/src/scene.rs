@@ -152,6 +152,11 @@ pub enum BoundarySpec {
     Pressure {
         density: f64,
     },
+    /// An outflow whose mean density along the side is `density` (kg/m³) while the pressure
+    /// varies along it (zero normal gradient of its deviation; close to FEM's do-nothing).
+    Outflow {
+        density: f64,
+    },
 }
 
 /// The four sides.
@@ -626,7 +631,7 @@ fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneError> {
                     }
                 }
             }
-            BoundarySpec::Pressure { density } => {
+            BoundarySpec::Pressure { density } | BoundarySpec::Outflow { density } => {
                 positive(&format!("{field}.density"), *density)?;
                 0.0
             }

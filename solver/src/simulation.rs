@@ -78,6 +78,7 @@ fn side(spec: &BoundarySpec, units: &UnitSystem, rho_ref: f64) -> SideCondition 
             profile: VelocityProfile::Parabolic { peak: units.velocity_to_lattice(peak.unwrap_or(0.0)) },
         },
         BoundarySpec::Pressure { density } => SideCondition::Pressure { density: density / rho_ref },
+        BoundarySpec::Outflow { density } => SideCondition::Outflow { density: density / rho_ref },
     }
 }
 

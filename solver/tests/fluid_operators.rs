@@ -1,7 +1,7 @@
 //! Operator-level checks of the fluid step, before any scenario: streaming is a permutation,
 //! a fluid at rest stays at rest, walls conserve mass, and threads do not change results.
 
-use solver::fluid::{Bgk, CollisionOperator, Fluid, Mrt, SideCondition, Sides, Trt};
+use solver::fluid::{Bgk, CollisionOperator, Fluid, Mrt, SideCondition, Sides, Trt, VelocityProfile};
 use solver::lattice::{E, Q};
 
 fn operators(tau: f64) -> Vec<CollisionOperator<f64>> {
@@ -42,9 +42,15 @@ fn streaming_moves_each_population_one_link_on_a_periodic_lattice() {
 
 #[test]
 fn fluid_at_rest_stays_at_rest_with_every_operator_and_boundary() {
+    for east in [SideCondition::Pressure { density: 1.0 }, SideCondition::Outflow { density: 1.0 }] {
+        fluid_at_rest_stays_at_rest(east);
+    }
+}
+
+fn fluid_at_rest_stays_at_rest(east: SideCondition) {
     let sides = Sides {
         west: SideCondition::Wall,
-        east: SideCondition::Pressure { density: 1.0 },
+        east,
         south: SideCondition::Wall,
         north: SideCondition::MovingWall { velocity: [0.0, 0.0] },
     };
@@ -116,4 +122,55 @@ fn divergence_is_reported_with_step_and_node_not_a_panic() {
     assert!(e.step < 100, "detected late: {e}");
     assert!(e.node[1] < 16 && e.node[0] < 16);
     assert!(e.to_string().contains("step"));
+}
+
+/// A channel fed by a parabolic inflow of peak `u`, open at the east side by `east`; returns
+/// the fluid after `steps` steps and the total mass 1000 steps earlier.
+fn open_channel(u: f64, east: SideCondition, steps: usize) -> (Fluid<f64>, f64) {
+    let sides = Sides {
+        west: SideCondition::Velocity { profile: VelocityProfile::Parabolic { peak: u } },
+        east,
+        south: SideCondition::Wall,
+        north: SideCondition::Wall,
+    };
+    let mut fluid = Fluid::<f64>::new(60, 12, CollisionOperator::Trt(Trt::new(0.8, 3.0 / 16.0)), &sides, None, None);
+    let mut before = 0.0;
+    for k in 0..steps {
+        if k + 1000 == steps {
+            before = fluid.total_mass();
+        }
+        fluid.step().unwrap();
+    }
+    (fluid, before)
+}
+
+/// Largest velocity difference between the outflow and pressure outlets, relative to the
+/// largest velocity, in a developed channel flow of inflow peak `u`; and the outflow run's
+/// relative mass change over its last 1000 steps.
+fn outflow_against_pressure(u: f64) -> (f64, f64) {
+    let (out, m_before) = open_channel(u, SideCondition::Outflow { density: 1.0 }, 8000);
+    let (p, _) = open_channel(u, SideCondition::Pressure { density: 1.0 }, 8000);
+    let drift = (out.total_mass() - m_before).abs() / m_before;
+    let (mut diff, mut norm): (f64, f64) = (0.0, 0.0);
+    for y in 0..12 {
+        for x in 0..60 {
+            let (a, b) = (out.velocity(x, y), p.velocity(x, y));
+            diff = diff.max((a[0] - b[0]).abs().max((a[1] - b[1]).abs()));
+            norm = norm.max(b[0].abs());
+        }
+    }
+    (diff / norm, drift)
+}
+
+#[test]
+fn outflow_holds_the_mean_density_and_matches_a_pressure_outlet_in_developed_flow() {
+    let (d, drift) = outflow_against_pressure(0.04);
+    println!("relative difference {d:e}; mass drift {drift:e}");
+    // Steady: no mass drift (a zero-gradient copy with no density anchor drifts: +6.7 % in 12 s
+    // of the 2D-2 cylinder).
+    assert!(drift < 1e-12, "mass drift over the last 1000 steps: {drift:e}");
+    // Both hold the same mean pressure; they differ only through the density profile across
+    // the outlet, which developed channel flow keeps flat up to small lattice effects (measured:
+    // 1.1e-6 of the peak velocity). A wrong shift would move the mean and show as a drift.
+    assert!(d < 1e-5, "outflow and pressure outlets differ by {d:e}");
 }

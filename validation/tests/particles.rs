@@ -1,7 +1,7 @@
 //! Quick variants of the moving-particle cases (issue 6), run by `cargo test --release`:
 //! the paper's most viscous settling disc reaches the FEM terminal velocity on the centreline,
 //! a disc in the 4 D channel migrates to the centreline, and the DKT pair's first minimum gap
-//! comes at the paper's time with the lower disc feeling the larger drag while drafting.
+//! comes at the paper's depth and time with the lower disc feeling the larger drag while drafting.
 
 use validation::cases::dkt::DktPaper;
 use validation::cases::settling::{SettlingChannel4, SettlingPaper};
@@ -42,14 +42,7 @@ fn settling_channel4_quick_migrates_to_the_centreline() {
 
 #[test]
 fn dkt_quick_first_kiss_comes_at_the_papers_time_after_drafting() {
-    let result = run(&DktPaper);
-    // The quick variant checks the timing and the drafting drag; the minimum gap itself is the
-    // default run's prediction (see the case's documentation), reported, not pinned, here.
-    let failed: Vec<&str> = result
-        .checks
-        .iter()
-        .filter(|c| !c.passed && !c.name.starts_with("first-cycle minimum gap"))
-        .map(|c| c.name.as_str())
-        .collect();
-    assert!(failed.is_empty(), "dkt-paper quick: failed checks {failed:?}");
+    // The first cycle of the calibrated start: gap and time within 20 % of the paper's, and
+    // the lower disc feeling the larger drag while drafting.
+    assert_passed(&run(&DktPaper));
 }

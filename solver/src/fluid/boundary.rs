@@ -23,6 +23,14 @@ pub enum SideCondition {
     /// Pressure (density) boundary by non-equilibrium extrapolation (Guo, Zheng & Shi 2002),
     /// imposed on the halo nodes, i.e. half a cell outside the domain edge.
     Pressure { density: f64 },
+    /// Outflow: non-equilibrium extrapolation as for `Pressure`, but the density at each halo
+    /// node is its inward neighbour's shifted by one constant per step, chosen so that the mean
+    /// density along the side is `density`. The pressure may vary along the side (zero normal
+    /// gradient of its deviation) while its mean is held; that is the incompressible
+    /// "do-nothing" condition's own constraint (p = ν ∂u_n/∂n integrates to zero over an outlet
+    /// by continuity), and unlike a fixed pressure it does not flatten a wake leaving the domain.
+    /// A plain zero-gradient copy would let the mass drift (measured: +6.7 % in 12 s of 2D-2).
+    Outflow { density: f64 },
 }
 
 /// The velocity imposed on a velocity side (lattice units).
@@ -83,6 +91,10 @@ pub enum LinkRule<T> {
     /// f_i^eq(ρ(n₁), u(n₁)), with n₁ = h + n, n₂ = h + 2n along the inward normal n and
     /// u_b = 2 u(n₁) − u(n₂). The non-equilibrium part carries the shear stress across.
     Pressure { node: usize, next: usize, dir: u8, density: T },
+    /// As `Pressure` with ρ_w = ρ(n₁) − ⟨ρ(n₁) − density⟩, the mean over the distinct n₁ of
+    /// the `Outflow` links of the same side (0–3: south, north, west, east; see
+    /// [`SideCondition::Outflow`]).
+    Outflow { node: usize, next: usize, dir: u8, side: u8, density: T },
     /// A weighted sum of up to three source values, f_i = Σ_k weight_k f[from_k] (interpolated
     /// bounce-back on curved walls, `curved.rs`); unused terms have weight 0.
     Interpolated { from: [usize; 3], weight: [T; 3] },
@@ -199,13 +211,24 @@ pub fn build_links<T: Real>(layout: &Layout, sides: &Sides, solid: Option<&[bool
                     let u = profile_velocity(profile, layout, hx, hy, rx, ry);
                     LinkRule::Inflow { from, receiver, term: T::from_f64(6.0 * W[i] * (e[0] * u[0] + e[1] * u[1])) }
                 }
-                SideCondition::Pressure { density } => {
+                SideCondition::Pressure { density } | SideCondition::Outflow { density } => {
                     let n = inward_normal(wx, wy, layout);
                     let (ax, ay) = (hx + n[0], hy + n[1]);
                     let (bx, by) = (ax + n[0], ay + n[1]);
                     let node = layout.node(ax, ay);
                     let next = if is_fluid(bx, by) { layout.node(bx, by) } else { node };
-                    LinkRule::Pressure { node, next, dir: i as u8, density: T::from_f64(*density) }
+                    let (dir, density) = (i as u8, T::from_f64(*density));
+                    if matches!(side, SideCondition::Outflow { .. }) {
+                        let side = match n {
+                            [0, 1] => 0,
+                            [0, -1] => 1,
+                            [1, 0] => 2,
+                            _ => 3,
+                        };
+                        LinkRule::Outflow { node, next, dir, side, density }
+                    } else {
+                        LinkRule::Pressure { node, next, dir, density }
+                    }
                 }
             };
             links.push(Link { to, dir: i as u8, rule });
@@ -276,6 +299,58 @@ fn velocity_at<T: Real>(f: &[T], layout: &Layout, node: usize, force: (T, T)) ->
 /// Fills the source buffer for every link. `inflow_scale` multiplies velocity inlets (ramps);
 /// `force` is the body force, needed to recover velocities from post-collision populations.
 pub fn apply_links<T: Real>(f: &mut [T], layout: &Layout, links: &[Link<T>], inflow_scale: T, force: (T, T)) {
+    let shift = outflow_shift(f, layout, &OutflowNodes::new(links));
+    apply_rules(f, layout, links, inflow_scale, force, shift);
+}
+
+/// The distinct first interior nodes of the `Outflow` links of each side, with the side's
+/// target density.
+#[derive(Clone, Debug, Default)]
+pub struct OutflowNodes<T> {
+    sides: Vec<(u8, T, Vec<usize>)>,
+}
+
+impl<T: Real> OutflowNodes<T> {
+    pub fn new(links: &[Link<T>]) -> Self {
+        let mut sides: Vec<(u8, T, Vec<usize>)> = Vec::new();
+        for l in links {
+            if let LinkRule::Outflow { node, side, density, .. } = l.rule {
+                match sides.iter_mut().find(|s| s.0 == side) {
+                    Some(s) => s.2.push(node),
+                    None => sides.push((side, density, vec![node])),
+                }
+            }
+        }
+        for s in &mut sides {
+            s.2.sort_unstable();
+            s.2.dedup();
+        }
+        Self { sides }
+    }
+}
+
+/// Per side (indexed as in [`LinkRule::Outflow`]), the mean of ρ − density over its outflow
+/// nodes. Deviations, not densities, are averaged: a fluid at its target density gives exactly
+/// zero, and f32 keeps its digits. Links write only halo and solid nodes, so the shift is the
+/// same before and after the links are filled.
+pub fn outflow_shift<T: Real>(f: &[T], layout: &Layout, nodes: &OutflowNodes<T>) -> [T; 4] {
+    let mut shift = [T::ZERO; 4];
+    for (side, density, list) in &nodes.sides {
+        let sum = list.iter().fold(T::ZERO, |acc, &n| acc + (density_at(f, layout, n) - *density));
+        shift[*side as usize] = sum / T::from_f64(list.len().max(1) as f64);
+    }
+    shift
+}
+
+/// [`apply_links`] with the outflow sides' density shifts given ([`outflow_shift`]).
+pub(crate) fn apply_rules<T: Real>(
+    f: &mut [T],
+    layout: &Layout,
+    links: &[Link<T>],
+    inflow_scale: T,
+    force: (T, T),
+    outflow_shift: [T; 4],
+) {
     let c2 = T::from_f64(2.0);
     for link in links {
         let v = match link.rule {
@@ -287,13 +362,18 @@ pub fn apply_links<T: Real>(f: &mut [T], layout: &Layout, links: &[Link<T>], inf
             LinkRule::Interpolated { from, weight } => {
                 weight[0] * f[from[0]] + weight[1] * f[from[1]] + weight[2] * f[from[2]]
             }
-            LinkRule::Pressure { node, next, dir, density } => {
+            LinkRule::Pressure { node, next, dir, .. } | LinkRule::Outflow { node, next, dir, .. } => {
                 let i = dir as usize;
                 let rho = density_at(f, layout, node);
+                let rho_w = match link.rule {
+                    LinkRule::Outflow { side, .. } => rho - outflow_shift[side as usize],
+                    LinkRule::Pressure { density, .. } => density,
+                    _ => unreachable!(),
+                };
                 let (ux, uy) = velocity_at(f, layout, node, force);
                 let (vx, vy) = velocity_at(f, layout, next, force);
                 let (bx, by) = (c2 * ux - vx, c2 * uy - vy);
-                equilibrium_i(i, density, bx, by) + f[layout.at(i, node)] - equilibrium_i(i, rho, ux, uy)
+                equilibrium_i(i, rho_w, bx, by) + f[layout.at(i, node)] - equilibrium_i(i, rho, ux, uy)
             }
         };
         f[link.to] = v;

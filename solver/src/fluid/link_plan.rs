@@ -7,7 +7,7 @@
 //! row copies (north and south halos are contiguous in each plane) and strided column copies
 //! they cost a fraction of that.
 
-use super::boundary::{apply_links, Link, LinkRule};
+use super::boundary::{apply_rules, outflow_shift, Link, LinkRule, OutflowNodes};
 use super::layout::Layout;
 use crate::real::Real;
 
@@ -27,6 +27,8 @@ pub struct LinkPlan<T> {
     steps: Vec<Step>,
     /// Every index the plan touches is below this.
     bound: usize,
+    /// The first interior nodes of outflow sides, whose mean density the outflow links use.
+    outflow: OutflowNodes<T>,
 }
 
 impl<T: Real> LinkPlan<T> {
@@ -43,7 +45,7 @@ impl<T: Real> LinkPlan<T> {
                 LinkRule::Copy { from } | LinkRule::BounceBack { from } => std::slice::from_ref(from),
                 LinkRule::MovingWall { from, .. } | LinkRule::Inflow { from, .. } => std::slice::from_ref(from),
                 LinkRule::Interpolated { from, .. } => from,
-                LinkRule::Pressure { .. } => &[],
+                LinkRule::Pressure { .. } | LinkRule::Outflow { .. } => &[],
             };
             for &r in reads {
                 bound = bound.max(r + 1);
@@ -66,7 +68,8 @@ impl<T: Real> LinkPlan<T> {
                 steps.push(Step::Rules { start, end: k });
             }
         }
-        Self { links, steps, bound }
+        let outflow = OutflowNodes::new(&links);
+        Self { links, steps, bound, outflow }
     }
 
     pub fn links(&self) -> &[Link<T>] {
@@ -76,6 +79,8 @@ impl<T: Real> LinkPlan<T> {
     /// Fills the links into `f` (see [`apply_links`] for `inflow_scale` and `force`).
     pub fn apply(&self, f: &mut [T], layout: &Layout, inflow_scale: T, force: (T, T)) {
         assert!(f.len() >= self.bound, "population buffer shorter than the links it was planned for");
+        // Over every outflow link of the plan, whichever blocks they fall in.
+        let shift = outflow_shift(f, layout, &self.outflow);
         for s in &self.steps {
             match *s {
                 Step::Copy { to, from, len, to_stride: 1, from_stride: 1 } => f.copy_within(from..from + len, to),
@@ -87,7 +92,9 @@ impl<T: Real> LinkPlan<T> {
                         unsafe { *f.get_unchecked_mut(t) = *f.get_unchecked(s) };
                     }
                 }
-                Step::Rules { start, end } => apply_links(f, layout, &self.links[start..end], inflow_scale, force),
+                Step::Rules { start, end } => {
+                    apply_rules(f, layout, &self.links[start..end], inflow_scale, force, shift)
+                }
             }
         }
     }
@@ -134,7 +141,7 @@ fn copy_runs<T>(block: &[Link<T>]) -> Option<Vec<Step>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fluid::boundary::{build_links, SideCondition, Sides};
+    use crate::fluid::boundary::{apply_links, build_links, SideCondition, Sides};
 
     fn filled(layout: &Layout) -> Vec<f64> {
         (0..layout.len()).map(|k| (k as f64 * 0.618).sin()).collect()
@@ -146,9 +153,18 @@ mod tests {
         let mut solid = [false; 13 * 7];
         solid[3 * 13 + 5] = true;
         let walls = Sides::channel(SideCondition::Wall, SideCondition::Wall);
-        for (sides, mask) in
-            [(Sides::periodic(), None), (Sides::periodic(), Some(&solid[..])), (walls, Some(&solid[..]))]
-        {
+        let open = Sides {
+            west: SideCondition::Outflow { density: 1.0 },
+            east: SideCondition::Outflow { density: 0.99 },
+            south: SideCondition::Periodic,
+            north: SideCondition::Periodic,
+        };
+        for (sides, mask) in [
+            (Sides::periodic(), None),
+            (Sides::periodic(), Some(&solid[..])),
+            (walls, Some(&solid[..])),
+            (open, Some(&solid[..])),
+        ] {
             let links = build_links::<f64>(&layout, &sides, mask);
             let plan = LinkPlan::new(links.clone());
             let (mut a, mut b) = (filled(&layout), filled(&layout));

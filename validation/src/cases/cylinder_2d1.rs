@@ -79,10 +79,15 @@ fn default_lines() -> Vec<(f64, Vec<f64>)> {
         .collect()
 }
 
+/// The interpolated bounce-back that the full run takes to N = 80 (one steady N = 80 run costs
+/// about half an hour here): the quadratic variant, the more accurate at every coarser N.
+pub const CHECKED: Treatment = Treatment::BflQuadratic;
+
 /// The runs of a fidelity, in order (coarse before fine, f64 before f32). Every treatment runs
 /// with TRT at the coarser resolutions; the finest resolution of a fidelity runs only the
 /// interpolated bounce-back that the benchmark checks use (staircase and PSM add little there
-/// and cost as much); BGK, MRT and f32 run BFL-linear up to 20 cells.
+/// and cost as much), and N = 80 only [`CHECKED`]; BGK, MRT and f32 run BFL-linear up to 20
+/// cells.
 pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
     let (ns, all_up_to, variants_up_to): (Vec<usize>, usize, usize) = match fidelity {
         Fidelity::Quick => (vec![10, 20], 20, 0),
@@ -92,7 +97,7 @@ pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
     let mut specs = Vec::new();
     for &n in &ns {
         for t in Treatment::ALL {
-            if n <= all_up_to || t.interpolated() {
+            if n <= all_up_to || (t.interpolated() && (n < 80 || t == CHECKED)) {
                 specs.push(RunSpec::new(n, t, Operator::Trt, Precision::F64));
             }
         }
@@ -188,7 +193,15 @@ impl Case for Cylinder2d1 {
             Err(_) => default_lines(),
         };
         let (ns, specs) = matrix(fidelity);
-        let finest = *ns.last().unwrap_or(&10);
+        // The finest resolution a TRT f64 run of treatment `t` has in this fidelity.
+        let finest_of = |t: Treatment| {
+            specs
+                .iter()
+                .filter(|s| s.treatment == t && s.operator == Operator::Trt && s.precision == Precision::F64)
+                .map(|s| s.n)
+                .max()
+                .unwrap_or(10)
+        };
         let mut diverged = Vec::new();
         let outs = run_all(&ST_2D1, &specs, &lines, ctx, &mut tp, &mut diverged)?;
         let find = |n: usize, t: Treatment, op: Operator, p: Precision| {
@@ -216,8 +229,10 @@ impl Case for Cylinder2d1 {
             ));
         }
 
-        // The benchmark values with interpolated bounce-back and TRT at the finest resolution.
+        // The benchmark values with interpolated bounce-back and TRT at the finest resolution
+        // each variant ran at.
         for t in [Treatment::BflLinear, Treatment::BflQuadratic] {
+            let finest = finest_of(t);
             let Some(o) = find(finest, t, Operator::Trt, Precision::F64) else {
                 checks.push(Check::at_most(
                     format!("{} TRT N={finest} ran to the end", t.name()),
@@ -280,8 +295,8 @@ impl Case for Cylinder2d1 {
             }
         }
 
-        // Velocity profiles against the FEM at the finest resolution (BFL-linear, TRT).
-        let reference_run = find(finest, Treatment::BflLinear, Operator::Trt, Precision::F64);
+        // Velocity profiles against the FEM at the finest resolution (CHECKED, TRT).
+        let reference_run = find(finest_of(CHECKED), CHECKED, Operator::Trt, Precision::F64);
         if let Some(o) = reference_run {
             for (k, p) in o.profiles.iter().enumerate() {
                 let name = FEM_LINES.get(k).copied().unwrap_or("x=?");
@@ -304,7 +319,11 @@ impl Case for Cylinder2d1 {
                         let (x, u) = (line.x, &line.u);
                         let lb = &o.profiles[k].u;
                         checks.push(Check::at_most(
-                            format!("relative L2 difference of u(y) from the FEM on x = {x}, bfl-linear TRT N={finest}"),
+                            format!(
+                                "relative L2 difference of u(y) from the FEM on x = {x}, {} TRT N={}",
+                                CHECKED.name(),
+                                finest_of(CHECKED)
+                            ),
                             relative_l2(lb, u),
                             0.01,
                             "offline Taylor–Hood P2/P1 reference (reference-data/fem/schaefer_turek_2d1.py); issue 5 allows 1 %",
@@ -329,13 +348,13 @@ impl Case for Cylinder2d1 {
             series.insert("cl".into(), Series { x: t, y: cl, x_label: "t (s)".into(), y_label: "C_L".into() });
         }
         for &n in &ns {
-            if let Some(o) = find(n, Treatment::BflLinear, Operator::Trt, Precision::F64) {
+            if let Some(o) = find(n, CHECKED, Operator::Trt, Precision::F64) {
                 let (t, cd) = thin(&o.t, &o.cd, 1000);
                 let (_, cl) = thin(&o.t, &o.cl, 1000);
                 let label =
                     |y: &str| Series { x: t.clone(), y: Vec::new(), x_label: "t (s)".into(), y_label: y.into() };
-                series.insert(format!("cd_bfl-linear_N{n}"), Series { y: cd, ..label("C_D") });
-                series.insert(format!("cl_bfl-linear_N{n}"), Series { y: cl, ..label("C_L") });
+                series.insert(format!("cd_{}_N{n}", CHECKED.name()), Series { y: cd, ..label("C_D") });
+                series.insert(format!("cl_{}_N{n}", CHECKED.name()), Series { y: cl, ..label("C_L") });
             }
         }
 
@@ -408,18 +427,19 @@ fn draw_charts(ctx: &RunContext, series: &BTreeMap<String, Series>, errors: &[Er
     if std::fs::create_dir_all(dir).is_err() {
         return;
     }
-    // Every BFL-linear TRT run, each from its own start (the coarsest from rest, the others from
+    // Every CHECKED TRT run, each from its own start (the coarsest from rest, the others from
     // the run at N/2), on a range around the accepted interval.
     for (key, y_label, band, span) in
         [("cd", "C_D", CD_INTERVAL, [5.4, 5.8]), ("cl", "C_L", CL_INTERVAL, [0.008, 0.013])]
     {
-        let title = format!("2D-1: {y_label} against time, BFL-linear TRT");
+        let title = format!("2D-1: {y_label} against time, {} TRT", CHECKED.name());
         let mut chart = LineChart::new(title, "t (s) since the run's start", y_label)
             .band(band[0], band[1], "accepted interval")
             .y_range(span[0], span[1]);
         let mut any = false;
-        for (name, s) in series.iter().filter(|(k, _)| k.starts_with(&format!("{key}_bfl-linear_N"))) {
-            chart = chart.line(name.trim_start_matches(&format!("{key}_bfl-linear_")).to_string(), &s.x, &s.y);
+        let prefix = format!("{key}_{}_", CHECKED.name());
+        for (name, s) in series.iter().filter(|(k, _)| k.starts_with(&format!("{prefix}N"))) {
+            chart = chart.line(name.trim_start_matches(&prefix).to_string(), &s.x, &s.y);
             any = true;
         }
         if any {

@@ -79,7 +79,7 @@ pub fn shedding(t: &[f64], cd: &[f64], cl: &[f64], window: f64) -> Shedding {
 /// The interpolated bounce-back whose finest run the checks use: the quadratic variant, the
 /// more accurate of the two at every resolution of `cylinder-2d1`'s convergence study (C_D
 /// error 1.2 / 0.26 / 0.05 % at N = 10 / 20 / 40 against 1.6 / 0.47 / 0.11 % for linear).
-/// One N = 80 run of this case costs hours, so only one variant runs there.
+/// The finest resolution runs only this variant.
 pub const CHECKED: Treatment = Treatment::BflQuadratic;
 
 /// The runs of a fidelity: every treatment with TRT at N = 20 (and 40 in the full run), the
@@ -102,8 +102,9 @@ pub fn matrix(fidelity: Fidelity) -> (Vec<usize>, Vec<RunSpec>) {
             let mut v: Vec<RunSpec> = Treatment::ALL.iter().map(|&t| f64trt(20, t)).collect();
             variants(&mut v);
             v.extend(Treatment::ALL.iter().map(|&t| f64trt(40, t)));
-            v.push(f64trt(80, CHECKED));
-            (vec![20, 40, 80], v)
+            // N = 60 (15 min here); one N = 80 run (8 s after the ramp) would take about 2.5 h.
+            v.push(f64trt(60, CHECKED));
+            (vec![20, 40, 60], v)
         }
     }
 }

@@ -10,13 +10,17 @@
 //! **Initial positions** are not in the text (Fig. 7 was lost). Assumed: the lower ("white")
 //! disc on the centreline, its centre 70 mm below the top wall (so that the pair, falling at
 //! ≈ 0.17 m/s, is still clear of the bottom wall at 5 s); the upper ("grey") disc
-//! [`SEPARATION`] above it and [`OFFSET`] (half a lattice spacing) to the right of the
-//! centreline, to break the symmetry. The separation is *calibrated*: chosen so that the first
-//! minimum of the gap falls near the paper's 0.61 s; the minimum gap itself is then the
-//! prediction compared with the paper's 4.77 mm. A sensitivity table gives the first minimum
-//! gap and its time for three separations and for larger lateral offsets; `--full` adds the
-//! first cycle at twice the resolution (Δx/2, Δt/4), which tells a kiss the lattice cannot
-//! keep apart (lubrication unresolved) from one it can.
+//! [`SEPARATION`] above it and [`OFFSET`] to the right of the centreline. Both are
+//! *calibrated*, two unknowns against the paper's two first-cycle numbers: the separation sets
+//! when the first minimum of the gap comes (0.61 s), the lateral offset how deep it is
+//! (4.77 mm). A nearly aligned start (offset Δx/2) makes the discs touch at 12 cells per D
+//! (measured: gap −0.001 mm at 0.615 s, with 30 mm separation), so the paper's gap needs a
+//! start offset by most of a diameter (10 mm = 0.83 D). The gap and time checks therefore test
+//! that the calibration still holds (a regression check, not a prediction); the predictions
+//! are the rest of the run: two exchanges of the leading disc in 5 s, no contact, and the
+//! larger drag on the lower disc while drafting. A sensitivity table gives the first minimum
+//! gap and its time for three separations, and for smaller offsets down to the aligned start;
+//! `--full` adds the first cycle at twice the resolution (Δx/2, Δt/4).
 //!
 //! **Quick variant** (`cargo test`): the first 0.9 s (the first kiss, its time and the drafting
 //! drag) and one disc alone for 1 s (within 8 % of the FEM U_t: 5 % plus its approach).
@@ -67,8 +71,12 @@ pub const PAPER_MIN_GAP_TIME: f64 = 0.61;
 pub const PAPER_REYNOLDS: f64 = 1.87;
 /// Assumed initial state (see the module documentation): centre-to-centre separation (m),
 /// lateral offset of the upper disc (m), height of the lower disc's centre (m).
-pub const SEPARATION: f64 = 0.030;
-pub const OFFSET: f64 = 0.5e-3;
+/// Calibrated on 1.2 s runs (`validation/examples/dkt_probe.rs`): (32 mm, 9 mm) gives 4.92 mm at
+/// 0.590 s, (33 mm, 10 mm) 4.86 mm at 0.625 s, (34 mm, 7 mm) 2.77 mm at 0.627 s.
+pub const SEPARATION: f64 = 0.033;
+pub const OFFSET: f64 = 10.0e-3;
+/// The nearly aligned start of the sensitivity table: half a lattice spacing off the centreline.
+pub const ALIGNED_OFFSET: f64 = 0.5e-3;
 pub const LOWER_Y: f64 = HEIGHT - 0.070;
 
 fn viscosity() -> f64 {
@@ -421,8 +429,20 @@ impl Case for DktPaper {
         let main_mlups = pair.nodes as f64 * pair.steps as f64 / pair.seconds / 1e6;
         let cycle = analyse(&pair);
         let gap_source = "the paper, Sec. 4.2: first DKT cycle, minimum gap 4.77 mm at t = 0.61 s; issue 6 allows 20 %";
-        checks.push(Check::rel_err("first-cycle minimum gap (m)", cycle.min_gap, PAPER_MIN_GAP, 0.2, gap_source));
-        checks.push(Check::rel_err("time of the first-cycle minimum gap (s)", cycle.min_gap_time, PAPER_MIN_GAP_TIME, 0.2, format!("{gap_source}; the initial separation {} mm was chosen to put it there (calibration of the one unknown)", SEPARATION * 1e3)));
+        checks.push(Check::rel_err(
+            "first-cycle minimum gap (m)",
+            cycle.min_gap,
+            PAPER_MIN_GAP,
+            0.2,
+            format!("{gap_source}; calibrated: the initial lateral offset {} mm sets it", OFFSET * 1e3),
+        ));
+        checks.push(Check::rel_err(
+            "time of the first-cycle minimum gap (s)",
+            cycle.min_gap_time,
+            PAPER_MIN_GAP_TIME,
+            0.2,
+            format!("{gap_source}; calibrated: the initial separation {} mm puts it there", SEPARATION * 1e3),
+        ));
         checks.push(Check::at_least(
             "mean upward drag on the lower disc minus the upper over the drafting phase (N/m)",
             cycle.drafting_drag_lower - cycle.drafting_drag_upper,
@@ -501,14 +521,15 @@ impl Case for DktPaper {
         let mut table = Vec::new();
         if !quick {
             let mut cases = vec![
-                (SEPARATION - 0.006, OFFSET, 1),
+                (SEPARATION - 0.003, OFFSET, 1),
                 (SEPARATION, OFFSET, 1),
-                (SEPARATION + 0.006, OFFSET, 1),
-                (SEPARATION, 2e-3, 1),
+                (SEPARATION + 0.003, OFFSET, 1),
+                (SEPARATION, 7e-3, 1),
                 (SEPARATION, 4e-3, 1),
+                (SEPARATION, ALIGNED_OFFSET, 1),
             ];
             if fidelity == Fidelity::Full {
-                // Is the kiss a lubrication film the lattice cannot hold? Twice the resolution.
+                // Does the calibrated first cycle hold at twice the resolution?
                 cases.push((SEPARATION, OFFSET, 2));
             }
             for (i, &(sep, off, refine)) in cases.iter().enumerate() {
@@ -568,7 +589,7 @@ impl Case for DktPaper {
                 "dem": {"dt_s": DEM_DT, "substeps": 20, "k_n": 2.5e6, "k_t": 1.0e6, "normal_damping": 1.0, "friction": 0.25, "global_damping": 0.0},
                 "coupling": "PSM, B = ε(τ−½)/((1−ε)+(τ−½)), SC1 (Eq. 9)",
                 "initial_positions_m": {"lower": pair_centres(SEPARATION, OFFSET)[0], "upper": pair_centres(SEPARATION, OFFSET)[1],
-                    "assumption": "not in the text: lower disc on the centreline 70 mm below the top wall, upper one 30 mm (2.5 D) above it and 0.5 Δx to the right; the separation is calibrated so that the first minimum gap falls near 0.61 s"},
+                    "assumption": format!("not in the text: lower disc on the centreline 70 mm below the top wall, upper one {} mm above it and {} mm to the right; both calibrated, the separation on the time of the first minimum gap (0.61 s), the offset on its depth (4.77 mm); a nearly aligned start ({} mm offset) touches", SEPARATION * 1e3, OFFSET * 1e3, ALIGNED_OFFSET * 1e3)},
                 "first_cycle": cycle,
                 "min_gap_over_run_m": pair.min_gap, "min_gap_over_run_time_s": pair.min_gap_time,
                 "contact_fluid_steps": pair.contact_steps,
@@ -607,7 +628,7 @@ fn write_section(
     let Some(out) = ctx.case_dir.parent() else { return };
     let nu = viscosity();
     let mut b = format!(
-        "Fidelity {}. Table 3 of the paper; assumed start: lower disc on the centreline at y = {:.3} m, upper disc {:.0} mm above and {:.1} mm to the right (separation calibrated to the paper's 0.61 s).\n\n",
+        "Fidelity {}. Table 3 of the paper; assumed start: lower disc on the centreline at y = {:.3} m, upper disc {:.0} mm above and {:.1} mm to the right. Both are calibrated, the separation on the paper's 0.61 s and the offset on its 4.77 mm, so those two rows test that the calibration holds; the exchanges, contact and drag rows are predictions. A nearly aligned start touches (see the sensitivity table).\n\n",
         fidelity.name(),
         LOWER_Y,
         SEPARATION * 1e3,

@@ -188,16 +188,17 @@ pub fn taylor_green_matrix(fidelity: Fidelity) -> Vec<Config> {
 }
 
 /// The cylinder configurations of a fidelity (none in the quick variant: `cylinder-2d1`'s own
-/// test covers it). Default (about 30 minutes): TRT × every wall × both scalings, BGK and MRT
+/// test covers it). Default (17 minutes here): TRT × every wall × both scalings, BGK and MRT
 /// with linear interpolated walls at acoustic scaling, f32 for TRT with linear interpolated
 /// walls at both scalings, and quadratic interpolated walls at the case's own lower-Mach
-/// diffusive scaling; full: every operator × wall × scaling in f64 and TRT × wall × scaling in
-/// f32, plus that family.
+/// diffusive scaling; full (about 45 minutes): every operator × wall × scaling in f64 and TRT ×
+/// wall × scaling in f32, plus that family, at the same four resolutions. A fifth level
+/// (N = 60) would add about 2 h on a 2-core machine for 33 points whose trend the four levels
+/// and the `cylinder-2d1` case's own convergence runs already show.
 pub fn cylinder_matrix(fidelity: Fidelity) -> Vec<Config> {
     let ns: Vec<usize> = match fidelity {
         Fidelity::Quick => return Vec::new(),
-        Fidelity::Default => vec![10, 20, 30, 40],
-        Fidelity::Full => vec![10, 20, 30, 40, 60],
+        Fidelity::Default | Fidelity::Full => vec![10, 20, 30, 40],
     };
     let acoustic = MachScaling::Acoustic { u: 0.05 };
     let diffusive = MachScaling::Diffusive { u_ref: 0.1, n_ref: 10 };
