@@ -8,7 +8,7 @@
 //! floors at b·Ma²), diffusive scaling lowers Ma with Δx. Wall times are measured on a shared
 //! 2-core machine while other jobs run: read them as ±20 %.
 
-use super::error_model::{self, ErrorModel, ModelPoint};
+use super::error_model::{self, ErrorModel, ModelPoint, P_RANGE};
 use super::families::{self, Config, MachScaling, Measurement, CYLINDER_WALLS, OPERATORS, TG_REYNOLDS};
 use super::{pareto, StudyError};
 use crate::cases::cylinder_setup::Snapshot;
@@ -523,7 +523,9 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
     }
 }
 
-const COLORS: [(u8, u8, u8); 14] = [
+/// One colour per family (matplotlib's tab20, dark then light), none black: black is the
+/// Pareto front's.
+const COLORS: [(u8, u8, u8); 20] = [
     (31, 119, 180),
     (255, 127, 14),
     (44, 160, 44),
@@ -536,8 +538,14 @@ const COLORS: [(u8, u8, u8); 14] = [
     (23, 190, 207),
     (174, 199, 232),
     (255, 187, 120),
-    (0, 0, 0),
     (152, 223, 138),
+    (255, 152, 150),
+    (197, 176, 213),
+    (196, 156, 148),
+    (247, 182, 210),
+    (199, 199, 199),
+    (219, 219, 141),
+    (158, 218, 229),
 ];
 
 /// Writes `accuracy.json`, one chart per case and the README section into `out`.
@@ -664,15 +672,16 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
         }
     }
     s.push_str("### Error model e = a·Δxᵖ + b·Ma² per family\n\n");
-    s.push_str("Least squares on the relative residual with a, b ≥ 0 (faer column-pivoted QR for a, b; golden-section search for p; p is — when the Δx term drops out). f32 points on the f32 floor are left out. A large residual marks a family whose spatial and compressibility errors have opposite signs and cancel at some N: the model adds magnitudes.\n\n");
+    s.push_str("Least squares on the relative residual with a, b ≥ 0 (faer column-pivoted QR for a, b; golden-section search for p over [0.25, 5]; p is — when the Δx term drops out, and marked \"(bound)\" when it ends on an edge of the search, where the points do not determine it). f32 points on the f32 floor are left out. A large residual marks a family whose spatial and compressibility errors have opposite signs and cancel at some N: the model adds magnitudes.\n\n");
     s.push_str("| Case | Family | p | a | b | RMS relative residual | Points |\n|---|---|---:|---:|---:|---:|---:|\n");
     for f in &study.fits {
         match &f.model {
             Some(m) => s.push_str(&format!(
-                "| {} | {} | {:.2} | {} | {} | {} | {}{} |\n",
+                "| {} | {} | {:.2}{} | {} | {} | {} | {}{} |\n",
                 f.case,
                 f.family,
                 m.p,
+                if P_RANGE.iter().any(|e| (m.p - e).abs() < 1e-3) { " (bound)" } else { "" },
                 format_value(m.a),
                 format_value(m.b),
                 format_value(m.residual),

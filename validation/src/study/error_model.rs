@@ -92,6 +92,9 @@ fn linear_fit(points: &[ModelPoint], p: f64) -> Option<(f64, f64, f64)> {
     best.2.is_finite().then_some(best)
 }
 
+/// The exponents p the fit searches.
+pub const P_RANGE: [f64; 2] = [0.25, 5.0];
+
 /// Fits e = a·Δxᵖ + b·Ma² to `points` (those with positive, finite Δx, Ma and e). Needs at
 /// least three points and two distinct Δx; `None` otherwise.
 pub fn fit(points: &[ModelPoint]) -> Option<ErrorModel> {
@@ -113,7 +116,7 @@ pub fn fit(points: &[ModelPoint]) -> Option<ErrorModel> {
     }
     let resid = |p: f64| linear_fit(&pts, p).map(|r| r.2).unwrap_or(f64::INFINITY);
     // Coarse scan, then golden-section search around the best exponent.
-    let (lo, hi, steps) = (0.25, 5.0, 96);
+    let (lo, hi, steps) = (P_RANGE[0], P_RANGE[1], 96);
     let h = (hi - lo) / steps as f64;
     let best = (0..=steps).map(|k| lo + h * k as f64).min_by(|x, y| resid(*x).total_cmp(&resid(*y))).unwrap_or(2.0);
     let (mut a, mut b) = ((best - h).max(lo), (best + h).min(hi));
