@@ -174,3 +174,43 @@ fn outflow_holds_the_mean_density_and_matches_a_pressure_outlet_in_developed_flo
     // 1.1e-6 of the peak velocity). A wrong shift would move the mean and show as a drift.
     assert!(d < 1e-5, "outflow and pressure outlets differ by {d:e}");
 }
+
+#[test]
+fn outflow_beside_walls_and_across_periodic_sides_runs_and_holds_its_mean() {
+    // Corners: an outflow on the north side between west and east walls (the corner links are
+    // walls), and an east outflow with periodic south/north (its corner links follow the wrap).
+    let cases = [
+        Sides {
+            west: SideCondition::Wall,
+            east: SideCondition::Wall,
+            south: SideCondition::Velocity { profile: VelocityProfile::Uniform([0.0, 0.02]) },
+            north: SideCondition::Outflow { density: 1.0 },
+        },
+        Sides {
+            west: SideCondition::Velocity { profile: VelocityProfile::Uniform([0.02, 0.0]) },
+            east: SideCondition::Outflow { density: 1.0 },
+            south: SideCondition::Periodic,
+            north: SideCondition::Periodic,
+        },
+    ];
+    for sides in cases {
+        let mut fluid =
+            Fluid::<f64>::new(16, 16, CollisionOperator::Trt(Trt::new(0.8, 3.0 / 16.0)), &sides, None, None);
+        for _ in 0..4000 {
+            fluid.step().expect("no divergence");
+        }
+        // The mean density next to the outflow side is held near its target: the halo mean is 1
+        // exactly, and the first interior row or column differs from it by the O(u²) pressure
+        // variation of a developed flow.
+        let outlet = |k: usize| {
+            if matches!(sides.north, SideCondition::Outflow { .. }) {
+                fluid.density(k, 15)
+            } else {
+                fluid.density(15, k)
+            }
+        };
+        let mean = (0..16).map(outlet).sum::<f64>() / 16.0;
+        println!("{sides:?}: mean outlet density {mean}");
+        assert!((mean - 1.0).abs() < 1e-3, "mean density next to the outflow: {mean}");
+    }
+}

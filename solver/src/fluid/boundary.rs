@@ -212,9 +212,17 @@ pub fn build_links<T: Real>(layout: &Layout, sides: &Sides, solid: Option<&[bool
                     LinkRule::Inflow { from, receiver, term: T::from_f64(6.0 * W[i] * (e[0] * u[0] + e[1] * u[1])) }
                 }
                 SideCondition::Pressure { density } | SideCondition::Outflow { density } => {
+                    // n₁ and n₂ from the wrapped node, so a periodic neighbour side is followed.
                     let n = inward_normal(wx, wy, layout);
-                    let (ax, ay) = (hx + n[0], hy + n[1]);
+                    let (ax, ay) = (wx + n[0], wy + n[1]);
                     let (bx, by) = (ax + n[0], ay + n[1]);
+                    if !is_fluid(ax, ay) {
+                        // A corner next to a non-periodic side, or an obstacle on the edge: no
+                        // fluid node to extrapolate from, so the link is a wall (and stays out
+                        // of an outflow side's mean).
+                        links.push(Link { to, dir: i as u8, rule: LinkRule::BounceBack { from } });
+                        continue;
+                    }
                     let node = layout.node(ax, ay);
                     let next = if is_fluid(bx, by) { layout.node(bx, by) } else { node };
                     let (dir, density) = (i as u8, T::from_f64(*density));

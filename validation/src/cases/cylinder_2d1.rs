@@ -2,9 +2,10 @@
 //! (REFERENCES.md, "Schäfer & Turek (1996)"; set-up in [`super::cylinder_setup`]).
 //!
 //! Reproduces the benchmark's table for 2D-1: C_D, C_L, Δp = p(0.15, 0.2) − p(0.25, 0.2) and the
-//! recirculation length L_a, at 10, 20 (quick), 40 (default) and 80 (full) cells per diameter,
-//! for the three wall treatments (staircase bounce-back, interpolated bounce-back — BFL linear
-//! and quadratic —, partially saturated cells), with TRT; BGK, MRT and f32 runs of BFL-linear
+//! recirculation length L_a, at 10, 20 (quick), 40 (default) and 80 (full, [`CHECKED`] only)
+//! cells per diameter, for the three wall treatments (staircase bounce-back, interpolated
+//! bounce-back — BFL linear and quadratic —, partially saturated cells), with TRT; BGK, MRT and
+//! f32 runs of BFL-linear
 //! show what the operator and the precision cost. Each run goes on until the relative spread
 //! of C_D over its last 10 % falls below 1e-6 (steady state).
 
@@ -284,10 +285,11 @@ impl Case for Cylinder2d1 {
                 s.push(p.0, p.1);
             }
             series.insert(format!("cd_error_{}", t.name()), s);
+            let levels: Vec<usize> = pts.iter().map(|p| p.0 as usize).collect();
             error_lines.push(ErrorLine { treatment: t, points: pts, order });
-            if t.interpolated() && ns.len() >= 3 {
+            if t.interpolated() && levels.len() >= 3 {
                 checks.push(Check::at_least(
-                    format!("observed order of the C_D error, {} TRT, N ∈ {ns:?}", t.name()),
+                    format!("observed order of the C_D error, {} TRT, N ∈ {levels:?}", t.name()),
                     order,
                     1.7,
                     "interpolated bounce-back is second order (Bouzidi et al. 2001; REFERENCES.md); 1.7 leaves room for the q-pattern scatter",
@@ -340,7 +342,7 @@ impl Case for Cylinder2d1 {
             }
         }
 
-        // Force histories: the reference run as `cd`/`cl`, every BFL-linear TRT run for the chart.
+        // Force histories: the reference run as `cd`/`cl`, every CHECKED TRT run for the chart.
         if let Some(o) = reference_run {
             let (t, cd) = thin(&o.t, &o.cd, 2000);
             let (_, cl) = thin(&o.t, &o.cl, 2000);
@@ -382,6 +384,7 @@ impl Case for Cylinder2d1 {
                 "benchmark": ST_2D1,
                 "reynolds": ST_2D1.reynolds(),
                 "scaling": "diffusive: U_lattice = 0.05·10/N, τ = 0.55 at every N",
+                "checked_treatment": CHECKED.name(),
                 "inflow": "parabolic, bounce-back of a moving boundary, ramped by sin²(πt/2T_r), T_r = 2 s, for runs from rest",
                 "start": "the coarsest run from rest; each finer run from the converged state of the run at N/2 (grid sequencing)",
                 "steady_state_acceleration": "selective frequency damping of the populations (Åkervik et al. 2006): χΔ = 1, cut-off at a third of the acoustic quarter-wave frequency; zero at the steady state",

@@ -26,7 +26,7 @@ const SOURCE: &str = "Schäfer & Turek (1996), DFG benchmark 2D-2, accepted inte
 /// Physical time simulated after the inflow ramp (s), and the measurement window at its end (s).
 pub const AFTER_RAMP: f64 = 8.0;
 /// The inflow ramp: 8 acoustic quarter-wave periods of the channel, at least 1 s (4 s at N = 20,
-/// 2 s at N = 40, 1 s at N = 80).
+/// 2 s at N = 40, 1.33 s at N = 60).
 pub const RAMP_PERIODS: f64 = 8.0;
 pub const RAMP_SHORTEST: f64 = 1.0;
 pub const WINDOW: f64 = 3.0;

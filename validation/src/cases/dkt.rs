@@ -536,8 +536,9 @@ impl Case for DktPaper {
                 let r = if sep == SEPARATION && off == OFFSET && refine == 1 {
                     pair.clone()
                 } else {
+                    let share = 0.25 / cases.len() as f64;
                     let r = run_pair(pair_centres(sep, off), if refine > 1 { 0.8 } else { 1.2 }, refine, &|f, m| {
-                        (ctx.progress)(0.7 + 0.04 * (i as f64 + f), m)
+                        (ctx.progress)(0.7 + share * (i as f64 + f), m)
                     })?;
                     tp.add(r.nodes, r.steps, r.seconds);
                     r
@@ -589,7 +590,7 @@ impl Case for DktPaper {
                 "dem": {"dt_s": DEM_DT, "substeps": 20, "k_n": 2.5e6, "k_t": 1.0e6, "normal_damping": 1.0, "friction": 0.25, "global_damping": 0.0},
                 "coupling": "PSM, B = ε(τ−½)/((1−ε)+(τ−½)), SC1 (Eq. 9)",
                 "initial_positions_m": {"lower": pair_centres(SEPARATION, OFFSET)[0], "upper": pair_centres(SEPARATION, OFFSET)[1],
-                    "assumption": format!("not in the text: lower disc on the centreline 70 mm below the top wall, upper one {} mm above it and {} mm to the right; both calibrated, the separation on the time of the first minimum gap (0.61 s), the offset on its depth (4.77 mm); a nearly aligned start ({} mm offset) touches", SEPARATION * 1e3, OFFSET * 1e3, ALIGNED_OFFSET * 1e3)},
+                    "assumption": format!("not in the text: lower disc on the centreline 70 mm below the top wall, upper one {} mm above it and {} mm to the right; both calibrated, the separation on the time of the first minimum gap (0.61 s), the offset on its depth (4.77 mm).{}", SEPARATION * 1e3, OFFSET * 1e3, aligned_note(&table))},
                 "first_cycle": cycle,
                 "min_gap_over_run_m": pair.min_gap, "min_gap_over_run_time_s": pair.min_gap_time,
                 "contact_fluid_steps": pair.contact_steps,
@@ -613,6 +614,19 @@ impl Case for DktPaper {
     }
 }
 
+/// What the sensitivity table says about the nearly aligned start (empty without that row).
+fn aligned_note(table: &[Sensitivity]) -> String {
+    match table.iter().find(|r| r.cells_per_diameter == 12 && (r.offset_mm - ALIGNED_OFFSET * 1e3).abs() < 1e-9) {
+        Some(r) => format!(
+            " A nearly aligned start ({:.1} mm offset) {} (first-cycle minimum gap {:.3} mm; sensitivity table).",
+            r.offset_mm,
+            if r.contact { "touches" } else { "does not touch" },
+            r.min_gap_mm
+        ),
+        None => String::new(),
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn write_section(
     ctx: &RunContext,
@@ -628,11 +642,12 @@ fn write_section(
     let Some(out) = ctx.case_dir.parent() else { return };
     let nu = viscosity();
     let mut b = format!(
-        "Fidelity {}. Table 3 of the paper; assumed start: lower disc on the centreline at y = {:.3} m, upper disc {:.0} mm above and {:.1} mm to the right. Both are calibrated, the separation on the paper's 0.61 s and the offset on its 4.77 mm, so those two rows test that the calibration holds; the exchanges, contact and drag rows are predictions. A nearly aligned start touches (see the sensitivity table).\n\n",
+        "Fidelity {}. Table 3 of the paper; assumed start: lower disc on the centreline at y = {:.3} m, upper disc {:.0} mm above and {:.1} mm to the right. Both are calibrated, the separation on the paper's 0.61 s and the offset on its 4.77 mm, so those two rows test that the calibration holds; the exchanges, contact and drag rows are predictions.{}\n\n",
         fidelity.name(),
         LOWER_Y,
         SEPARATION * 1e3,
-        OFFSET * 1e3
+        OFFSET * 1e3,
+        aligned_note(table)
     );
     b.push_str("| quantity | LBM–DEM | paper |\n|---|---|---|\n");
     b.push_str(&format!("| first-cycle minimum gap (mm) | {:.3} | 4.77 |\n", cycle.min_gap * 1e3));

@@ -191,7 +191,7 @@ pub fn taylor_green_matrix(fidelity: Fidelity) -> Vec<Config> {
 /// test covers it). Default (17 minutes here): TRT × every wall × both scalings, BGK and MRT
 /// with linear interpolated walls at acoustic scaling, f32 for TRT with linear interpolated
 /// walls at both scalings, and quadratic interpolated walls at the case's own lower-Mach
-/// diffusive scaling; full (about 45 minutes): every operator × wall × scaling in f64 and TRT ×
+/// diffusive scaling; full (the whole study: 38 minutes here): every operator × wall × scaling in f64 and TRT ×
 /// wall × scaling in f32, plus that family, at the same four resolutions. A fifth level
 /// (N = 60) would add about 2 h on a 2-core machine for 33 points whose trend the four levels
 /// and the `cylinder-2d1` case's own convergence runs already show.
@@ -523,8 +523,8 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
     }
 }
 
-/// One colour per family (matplotlib's tab20, dark then light), none black: black is the
-/// Pareto front's.
+/// Family colours (matplotlib's tab20, dark then light; they repeat beyond 20 families), none
+/// black: black is the Pareto front's.
 const COLORS: [(u8, u8, u8); 20] = [
     (31, 119, 180),
     (255, 127, 14),
@@ -677,11 +677,16 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
     for f in &study.fits {
         match &f.model {
             Some(m) => s.push_str(&format!(
-                "| {} | {} | {:.2}{} | {} | {} | {} | {}{} |\n",
+                "| {} | {} | {} | {} | {} | {} | {}{} |\n",
                 f.case,
                 f.family,
-                m.p,
-                if P_RANGE.iter().any(|e| (m.p - e).abs() < 1e-3) { " (bound)" } else { "" },
+                if m.p.is_nan() {
+                    "—".to_string()
+                } else if P_RANGE.iter().any(|e| (m.p - e).abs() < 1e-3) {
+                    format!("{:.2} (bound)", m.p)
+                } else {
+                    format!("{:.2}", m.p)
+                },
                 format_value(m.a),
                 format_value(m.b),
                 format_value(m.residual),
