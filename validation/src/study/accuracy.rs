@@ -191,8 +191,9 @@ pub fn taylor_green_matrix(fidelity: Fidelity) -> Vec<Config> {
 /// test covers it). Default (17 minutes here): TRT × every wall × both scalings, BGK and MRT
 /// with linear interpolated walls at acoustic scaling, f32 for TRT with linear interpolated
 /// walls at both scalings, and quadratic interpolated walls at the case's own lower-Mach
-/// diffusive scaling; full (the whole study: 26 minutes here on an idle machine): every operator × wall × scaling in f64 and TRT ×
-/// wall × scaling in f32, plus that family, at the same four resolutions. A fifth level
+/// diffusive scaling; full (the whole study: 26 minutes here on an idle machine): every
+/// operator × wall × scaling in f64 and TRT × wall × scaling in f32, plus that family, at the
+/// same four resolutions. A fifth level
 /// (N = 60) would add about 2 h on a 2-core machine for 33 points whose trend the four levels
 /// and the `cylinder-2d1` case's own convergence runs already show.
 pub fn cylinder_matrix(fidelity: Fidelity) -> Vec<Config> {
