@@ -304,6 +304,26 @@ fn velocity_at<T: Real>(f: &[T], layout: &Layout, node: usize, force: (T, T)) ->
     ((jx - h * force.0) / rho, (jy - h * force.1) / rho)
 }
 
+/// Non-equilibrium extrapolation into direction `i` from the first and second interior nodes:
+/// f_i^eq(ρ_w, 2u(n₁) − u(n₂)) + f*_i(n₁) − f_i^eq(ρ(n₁), u(n₁)), with ρ_w = `wall_density(ρ(n₁))`.
+#[inline(always)]
+fn extrapolated<T: Real>(
+    f: &[T],
+    layout: &Layout,
+    node: usize,
+    next: usize,
+    i: usize,
+    force: (T, T),
+    wall_density: impl Fn(T) -> T,
+) -> T {
+    let c2 = T::from_f64(2.0);
+    let rho = density_at(f, layout, node);
+    let (ux, uy) = velocity_at(f, layout, node, force);
+    let (vx, vy) = velocity_at(f, layout, next, force);
+    let (bx, by) = (c2 * ux - vx, c2 * uy - vy);
+    equilibrium_i(i, wall_density(rho), bx, by) + f[layout.at(i, node)] - equilibrium_i(i, rho, ux, uy)
+}
+
 /// Fills the source buffer for every link. `inflow_scale` multiplies velocity inlets (ramps);
 /// `force` is the body force, needed to recover velocities from post-collision populations.
 pub fn apply_links<T: Real>(f: &mut [T], layout: &Layout, links: &[Link<T>], inflow_scale: T, force: (T, T)) {
@@ -359,7 +379,6 @@ pub(crate) fn apply_rules<T: Real>(
     force: (T, T),
     outflow_shift: [T; 4],
 ) {
-    let c2 = T::from_f64(2.0);
     for link in links {
         let v = match link.rule {
             LinkRule::Copy { from } | LinkRule::BounceBack { from } => f[from],
@@ -370,18 +389,11 @@ pub(crate) fn apply_rules<T: Real>(
             LinkRule::Interpolated { from, weight } => {
                 weight[0] * f[from[0]] + weight[1] * f[from[1]] + weight[2] * f[from[2]]
             }
-            LinkRule::Pressure { node, next, dir, .. } | LinkRule::Outflow { node, next, dir, .. } => {
-                let i = dir as usize;
-                let rho = density_at(f, layout, node);
-                let rho_w = match link.rule {
-                    LinkRule::Outflow { side, .. } => rho - outflow_shift[side as usize],
-                    LinkRule::Pressure { density, .. } => density,
-                    _ => unreachable!(),
-                };
-                let (ux, uy) = velocity_at(f, layout, node, force);
-                let (vx, vy) = velocity_at(f, layout, next, force);
-                let (bx, by) = (c2 * ux - vx, c2 * uy - vy);
-                equilibrium_i(i, rho_w, bx, by) + f[layout.at(i, node)] - equilibrium_i(i, rho, ux, uy)
+            LinkRule::Pressure { node, next, dir, density } => {
+                extrapolated(f, layout, node, next, dir as usize, force, |_| density)
+            }
+            LinkRule::Outflow { node, next, dir, side, .. } => {
+                extrapolated(f, layout, node, next, dir as usize, force, |rho| rho - outflow_shift[side as usize])
             }
         };
         f[link.to] = v;
