@@ -347,8 +347,9 @@ pub struct Scene {
     /// hydrostatic gradient is implied, not simulated, unless `body_force` = `gravity`).
     #[serde(default)]
     pub gravity: [f64; 2],
-    /// A characteristic velocity (m/s) for Mach and Reynolds numbers when the boundaries do
-    /// not set one (e.g. a settling velocity).
+    /// The characteristic velocity (m/s) of the Reynolds number (e.g. a settling velocity, or a
+    /// channel's mean inflow); the Mach number is taken from the largest of it and the
+    /// boundaries' speeds. Without it both come from the fastest boundary.
     #[serde(default)]
     pub velocity_scale: Option<f64>,
     /// A characteristic length (m) for the Reynolds number; the domain height by default.

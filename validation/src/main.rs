@@ -39,6 +39,9 @@ enum Command {
         /// Report directory (default: reports/default).
         dir: Option<PathBuf>,
     },
+    /// Check a scene file and print what running it would take (τ, Ma, Re, steps, memory,
+    /// estimated wall time, warnings); nothing is run or written.
+    Check { scene: PathBuf },
     /// Run a scene file.
     Run {
         scene: PathBuf,
@@ -102,6 +105,7 @@ fn main() -> ExitCode {
         Command::Report { dir } => commands::validate::report_only(
             &dir.unwrap_or_else(|| commands::validate::default_output(Fidelity::Default)),
         ),
+        Command::Check { scene } => commands::check::check(&scene),
         Command::Run { scene, out } => commands::run::run(&scene, out.as_deref()),
         Command::Bench { quick, compare, out } => {
             let fidelity = if quick { Fidelity::Quick } else { Fidelity::Default };

@@ -255,7 +255,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         velocity_scale: u_max,
         velocity_lattice: u_lattice,
         mach,
-        reynolds: u_max * length / viscosity,
+        reynolds: s.velocity_scale.unwrap_or(u_max) * length / viscosity,
         steps,
         dem_substeps,
         memory_bytes,
