@@ -11,6 +11,7 @@ pub mod particles;
 pub mod real;
 pub mod scene;
 pub mod simulation;
+pub mod time_profile;
 pub mod units;
 
 pub use real::Real;

@@ -7,6 +7,7 @@
 //! bounce-back), node (i, j) has its centre at ((i + ½) Δx, (j + ½) Δx).
 
 use crate::lattice::CS2;
+pub use crate::time_profile::TimeProfile;
 use crate::units::{tau_from_viscosity, viscosity_from_tau, UnitSystem};
 use serde::{Deserialize, Serialize};
 
@@ -155,6 +156,9 @@ pub enum BoundarySpec {
         /// Seconds over which the inflow ramps up smoothly from zero (0: no ramp).
         #[serde(default)]
         ramp: f64,
+        /// The inflow's amplitude in time (`ramp`, `sin` or `table`); instead of `ramp`.
+        #[serde(default)]
+        profile: Option<TimeProfile>,
     },
     /// A pressure outlet at density `density` (kg/m³).
     Pressure {
@@ -331,6 +335,9 @@ pub struct Scene {
     /// weight; gravity acting on the fluid as well is written as `body_force` = `gravity`.
     #[serde(default)]
     pub body_force: Option<[f64; 2]>,
+    /// The body force's amplitude in time: `body_force` × factor(t) (`ramp`, `sin`, `table`).
+    #[serde(default)]
+    pub body_force_profile: Option<TimeProfile>,
     /// Initial fluid velocity (m/s).
     #[serde(default)]
     pub initial_velocity: [f64; 2],
@@ -414,6 +421,7 @@ const TOP_LEVEL: &[&str] = &[
     "collision",
     "precision",
     "body_force",
+    "body_force_profile",
     "initial_velocity",
     "boundaries",
     "obstacles",
@@ -476,6 +484,7 @@ struct SectionProbe {
     collision: Option<CollisionSpec>,
     precision: Option<Precision>,
     body_force: Option<[f64; 2]>,
+    body_force_profile: Option<TimeProfile>,
     initial_velocity: Option<[f64; 2]>,
     boundaries: Option<BoundariesSpec>,
     obstacles: Option<Vec<ObstacleSpec>>,

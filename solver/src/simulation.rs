@@ -7,7 +7,9 @@ use crate::particles::{
     ContactParams, DemError, DemParams, DemSystem, Disc, Obstacle, Outlet, Periodicity, Removal, Side, Vector, Wall,
 };
 use crate::real::Real;
-use crate::scene::{BoundarySpec, CheckedScene, CollisionSpec, Derived, ObstacleSpec, Precision, WallTreatment};
+use crate::scene::{
+    BoundarySpec, CheckedScene, CollisionSpec, Derived, ObstacleSpec, Precision, TimeProfile, WallTreatment,
+};
 use crate::units::UnitSystem;
 
 /// Why a simulation stopped or could not be built.
@@ -91,6 +93,10 @@ pub struct Simulation<T: Real> {
     pub derived: Derived,
     /// Inflow ramp length in steps (0: none).
     ramp_steps: f64,
+    /// The velocity sides' amplitude in time, when they follow a profile.
+    inflow_profile: Option<TimeProfile>,
+    /// The body force (lattice) and its amplitude in time, when it follows a profile.
+    force_profile: Option<([f64; 2], TimeProfile)>,
     /// Moving discs and their coupling; `None` for a scene without particles (bare kernel).
     pub particles: Option<CoupledDiscs>,
 }
@@ -155,24 +161,45 @@ impl<T: Real> Simulation<T> {
         if u0 != [0.0, 0.0] {
             fluid.initialise(|_, _| (1.0, u0[0], u0[1]));
         }
-        let ramp = [&b.west, &b.east, &b.south, &b.north]
+        // `check` made every velocity side share one ramp or profile.
+        let (ramp, inflow_profile) = [&b.west, &b.east, &b.south, &b.north]
             .iter()
-            .filter_map(|x| match x {
-                BoundarySpec::Velocity { ramp, .. } => Some(*ramp),
+            .find_map(|x| match x {
+                BoundarySpec::Velocity { ramp, profile, .. } => Some((*ramp, profile.clone())),
                 _ => None,
             })
-            .fold(0.0, f64::max);
+            .unwrap_or((0.0, None));
         let ramp_steps = units.time_to_steps(ramp);
-        let mut sim = Self { fluid, units, derived: d.clone(), ramp_steps, particles };
+        let force_profile = s.body_force_profile.clone().zip(force);
+        let force_profile = force_profile.map(|(p, f)| (f, p));
+        let mut sim = Self { fluid, units, derived: d.clone(), ramp_steps, inflow_profile, force_profile, particles };
         sim.update_ramp();
+        // Until the first step the state is that of t = 0, and so is the force read with it.
+        if let Some((f, p)) = &sim.force_profile {
+            let k = p.factor(0.0);
+            sim.fluid.set_force([f[0] * k, f[1] * k]);
+        }
         Ok(sim)
     }
 
+    /// Sets the time-dependent amplitudes for the step that starts now.
     fn update_ramp(&mut self) {
         if self.ramp_steps > 0.0 {
             let t = (self.fluid.steps() as f64 / self.ramp_steps).min(1.0);
             let s = (0.5 * std::f64::consts::PI * t).sin();
             self.fluid.set_inflow_scale(s * s);
+        }
+        // The step from t_n to t_{n+1} streams links during (t_n, t_{n+1}) and collides at
+        // t_{n+1}; the stored post-collision state is that of t_{n+1}, so the force it and
+        // the velocity read from it (u = (Σ f* c − F/2)/ρ) take is F(t_{n+1}), and the walls'
+        // and inlets' data are taken at the links' midpoint t_n + Δt/2.
+        let n = self.fluid.steps() as f64;
+        if let Some(p) = &self.inflow_profile {
+            self.fluid.set_inflow_scale(p.factor((n + 0.5) * self.units.dt));
+        }
+        if let Some((f, p)) = &self.force_profile {
+            let k = p.factor((n + 1.0) * self.units.dt);
+            self.fluid.set_force([f[0] * k, f[1] * k]);
         }
     }
 

@@ -32,3 +32,8 @@ fn couette_quick() {
 fn taylor_green_quick() {
     run_case("taylor-green");
 }
+
+#[test]
+fn womersley_quick() {
+    run_case("womersley");
+}

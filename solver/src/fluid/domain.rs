@@ -137,6 +137,15 @@ impl<T: Real> Fluid<T> {
         self.inflow_scale = T::from_f64(s);
     }
 
+    /// Replaces the uniform body force density (lattice units) of a forced fluid, for forces
+    /// that vary in time; a fluid built without a force keeps none (its kernel has no forcing
+    /// term).
+    pub fn set_force(&mut self, f: [f64; 2]) {
+        if self.force.is_some() {
+            self.force = Some([T::from_f64(f[0]), T::from_f64(f[1])]);
+        }
+    }
+
     /// Sets every node to the equilibrium of `state(x, y) = (ρ, u_x, u_y)`.
     pub fn initialise(&mut self, state: impl Fn(usize, usize) -> (f64, f64, f64)) {
         self.initialise_populations(|x, y| {

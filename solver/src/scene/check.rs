@@ -86,6 +86,12 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     if let Some(g) = s.body_force {
         finite2("body_force", g)?;
     }
+    if let Some(p) = &s.body_force_profile {
+        if s.body_force.is_none() {
+            return Err(SceneError::new("body_force_profile", "scales `body_force`, which the scene does not set"));
+        }
+        p.check("body_force_profile")?;
+    }
     finite2("initial_velocity", s.initial_velocity)?;
     finite2("gravity", s.gravity)?;
 
@@ -99,6 +105,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     if periodic(&b.south) != periodic(&b.north) {
         return Err(SceneError::new("boundaries.south", "south and north must both be periodic or neither"));
     }
+    let mut inflow_timing: Option<(String, (u64, Option<TimeProfile>))> = None;
     let mut u_max: f64 = s.initial_velocity[0].hypot(s.initial_velocity[1]);
     let mut mach_field = "initial_velocity".to_string();
     for (name, side) in sides {
@@ -109,26 +116,51 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
                 finite2(&format!("{field}.velocity"), *velocity)?;
                 velocity[0].hypot(velocity[1])
             }
-            BoundarySpec::Velocity { velocity, peak, ramp } => {
+            BoundarySpec::Velocity { velocity, peak, ramp, profile } => {
                 non_negative(&format!("{field}.ramp"), *ramp)?;
-                match (velocity, peak) {
-                    (Some(v), None) => {
-                        finite2(&format!("{field}.velocity"), *v)?;
-                        v[0].hypot(v[1])
-                    }
-                    (None, Some(p)) => {
-                        if !p.is_finite() {
-                            return Err(SceneError::new(format!("{field}.peak"), "must be finite"));
-                        }
-                        p.abs()
-                    }
-                    _ => {
+                let factor = match profile {
+                    Some(_) if *ramp > 0.0 => {
                         return Err(SceneError::new(
-                            field,
-                            "a velocity side needs exactly one of `velocity` and `peak`",
+                            format!("{field}.profile"),
+                            "give either `ramp` or `profile` (a `ramp` profile does what `ramp` does)",
                         ))
                     }
+                    Some(p) => {
+                        p.check(&format!("{field}.profile"))?;
+                        p.max_abs()
+                    }
+                    None => 1.0,
+                };
+                let timing = (ramp.to_bits(), profile.clone());
+                match &inflow_timing {
+                    Some((other, t)) if *t != timing => return Err(SceneError::new(
+                        field.clone(),
+                        format!(
+                            "every velocity side follows one time profile; `{other}` has another `ramp` or `profile`"
+                        ),
+                    )),
+                    Some(_) => {}
+                    None => inflow_timing = Some((field.clone(), timing)),
                 }
+                factor
+                    * match (velocity, peak) {
+                        (Some(v), None) => {
+                            finite2(&format!("{field}.velocity"), *v)?;
+                            v[0].hypot(v[1])
+                        }
+                        (None, Some(p)) => {
+                            if !p.is_finite() {
+                                return Err(SceneError::new(format!("{field}.peak"), "must be finite"));
+                            }
+                            p.abs()
+                        }
+                        _ => {
+                            return Err(SceneError::new(
+                                field,
+                                "a velocity side needs exactly one of `velocity` and `peak`",
+                            ))
+                        }
+                    }
             }
             BoundarySpec::Pressure { density } | BoundarySpec::Outflow { density } => {
                 positive(&format!("{field}.density"), *density)?;

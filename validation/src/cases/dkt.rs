@@ -101,6 +101,7 @@ pub fn dkt_scene(centres: &[[f64; 2]], duration: f64, refine: usize) -> Scene {
         collision: CollisionSpec::Bgk,
         precision: Precision::F64,
         body_force: None,
+        body_force_profile: None,
         initial_velocity: [0.0, 0.0],
         boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
         obstacles: vec![],

@@ -10,6 +10,7 @@ pub mod poiseuille;
 pub mod settling;
 pub mod support;
 pub mod taylor_green;
+pub mod womersley;
 
 use crate::results::CaseResult;
 use std::path::{Path, PathBuf};
@@ -143,6 +144,7 @@ pub fn all() -> Vec<Box<dyn Case>> {
         Box::new(poiseuille::Poiseuille),
         Box::new(couette::Couette),
         Box::new(taylor_green::TaylorGreen),
+        Box::new(womersley::Womersley),
         Box::new(cylinder_2d1::Cylinder2d1),
         Box::new(cylinder_2d2::Cylinder2d2),
         Box::new(settling::SettlingPaper),

@@ -127,6 +127,7 @@ impl SettlingSetup {
             collision: CollisionSpec::Bgk,
             precision: Precision::F64,
             body_force: None,
+            body_force_profile: None,
             initial_velocity: [0.0, 0.0],
             boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
             obstacles: vec![],

@@ -106,6 +106,7 @@ fn scene(
         collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
         precision: Precision::F64,
         body_force: None,
+        body_force_profile: None,
         initial_velocity: [0.0, 0.0],
         boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
         obstacles: Vec::new(),
