@@ -1,7 +1,11 @@
 //! Small tools the cases share: convergence-order fits, error norms, steady-state stepping.
 
+use super::CaseError;
 use solver::fluid::{Divergence, Fluid};
+use solver::scene::{Limits, Scene};
+use solver::simulation::Simulation;
 use solver::Real;
+use std::path::Path;
 use std::time::Instant;
 
 /// Least-squares slope of log(e) against log(h): the observed order p in e ≈ C hᵖ. Returns
@@ -53,6 +57,52 @@ pub fn run_to_steady<T: Real>(
         seconds += t0.elapsed().as_secs_f64();
         taken += block;
         let now = field(fluid);
+        let change = relative_l2(&now, &prev);
+        if change < tol || taken >= max_steps {
+            return Ok((taken, change, seconds));
+        }
+        prev = now;
+    }
+}
+
+/// Checks a case's scene (a refusal is an internal error of the case) and assembles the
+/// `Simulation` that `lbdem run` would run from it.
+pub fn simulation(scene: &Scene) -> Result<Simulation<f64>, CaseError> {
+    let checked = scene
+        .check(&Limits::default())
+        .map_err(|e| CaseError::Other(format!("scene `{}` refused: {e}", scene.name)))?;
+    Simulation::<f64>::from_scene(&checked).map_err(super::settling::sim_error)
+}
+
+/// Writes the scene of one run to `<case dir>/scenes/<scene name>.json`, so that
+/// `lbdem run` on it repeats the run.
+pub fn save_scene(case_dir: &Path, scene: &Scene) -> Result<(), CaseError> {
+    let dir = case_dir.join("scenes");
+    std::fs::create_dir_all(&dir)?;
+    let text = serde_json::to_string_pretty(scene).map_err(|e| CaseError::Other(e.to_string()))?;
+    crate::report::write_atomic(&dir.join(format!("{}.json", scene.name)), text.as_bytes())?;
+    Ok(())
+}
+
+/// As [`run_to_steady`] for a scene's simulation: steps in blocks of `block` until the relative
+/// L2 change of `field` over a block is below `tol` or `max_steps` are taken.
+pub fn run_scene_to_steady(
+    sim: &mut Simulation<f64>,
+    field: impl Fn(&Simulation<f64>) -> Vec<f64>,
+    block: u64,
+    tol: f64,
+    max_steps: u64,
+) -> Result<(u64, f64, f64), CaseError> {
+    let mut prev = field(sim);
+    let (mut taken, mut seconds) = (0, 0.0);
+    loop {
+        let t0 = Instant::now();
+        for _ in 0..block {
+            sim.step().map_err(super::settling::sim_error)?;
+        }
+        seconds += t0.elapsed().as_secs_f64();
+        taken += block;
+        let now = field(sim);
         let change = relative_l2(&now, &prev);
         if change < tol || taken >= max_steps {
             return Ok((taken, change, seconds));

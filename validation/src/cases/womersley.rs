@@ -151,8 +151,10 @@ pub struct RunError {
 }
 
 /// Runs one scene and compares its last period with the exact solution.
-pub fn run_one(alpha: f64, n: usize) -> Result<RunError, CaseError> {
-    let checked = scene(alpha, n)
+pub fn run_one(case_dir: &std::path::Path, alpha: f64, n: usize) -> Result<RunError, CaseError> {
+    let scene = scene(alpha, n);
+    super::support::save_scene(case_dir, &scene)?;
+    let checked = scene
         .check(&Limits::default())
         .map_err(|e| CaseError::Other(format!("womersley scene refused: {e}")))?;
     let mut sim = Simulation::<f64>::from_scene(&checked).map_err(super::settling::sim_error)?;
@@ -234,7 +236,7 @@ impl Case for Womersley {
                     (a * ns.len() + k) as f64 / (ALPHAS.len() * ns.len()) as f64,
                     &format!("α={alpha} N={n}"),
                 );
-                let r = run_one(alpha, n)?;
+                let r = run_one(&ctx.case_dir, alpha, n)?;
                 tp.add(4 * n, r.steps, r.seconds);
                 errs.push(r.clone());
             }
