@@ -376,6 +376,9 @@ pub struct Derived {
     pub dem_substeps: usize,
     /// Bytes the two population buffers need.
     pub memory_bytes: f64,
+    /// Estimated wall time of the run (s), at [`ESTIMATE_NODE_UPDATES_PER_SECOND`] and
+    /// [`ESTIMATE_DISC_UPDATES_PER_SECOND`].
+    pub wall_seconds_estimate: f64,
 }
 
 /// A scene that passed every check, with its derived numbers and any warnings.
@@ -392,16 +395,29 @@ impl CheckedScene {
     }
 }
 
+/// Lattice-node updates per second assumed by the wall-time estimate: a tenth of the fluid
+/// step's measured 200 MLUPS (BGK, f64, 2048², 2 threads, `lbdem bench`), because small
+/// lattices, boundary links, PSM coupling and observers run well below the kernel's peak.
+pub const ESTIMATE_NODE_UPDATES_PER_SECOND: f64 = 2e7;
+/// Disc updates per second (one DEM sub-step of one disc, contacts included) assumed by the
+/// wall-time estimate.
+pub const ESTIMATE_DISC_UPDATES_PER_SECOND: f64 = 1e7;
+/// Estimated wall time (s) above which a scene is run with a warning.
+pub const WALL_TIME_WARNING: f64 = 3600.0;
+
 /// Limits of the machine a scene must fit.
 #[derive(Clone, Copy, Debug)]
 pub struct Limits {
     /// Memory the run may use (bytes).
     pub memory_bytes: f64,
+    /// Longest estimated wall time (s) a scene may ask for (see
+    /// [`ESTIMATE_NODE_UPDATES_PER_SECOND`]); a week by default.
+    pub wall_seconds: f64,
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Self { memory_bytes: 16.0 * (1u64 << 30) as f64 }
+        Self { memory_bytes: 16.0 * (1u64 << 30) as f64, wall_seconds: 7.0 * 86_400.0 }
     }
 }
 

@@ -318,7 +318,7 @@ fn exercise(seed: u64, text: &str, stats: &mut [usize; 3]) {
             assert!(!e.message.is_empty(), "empty parse error message");
             0
         }
-        Ok(scene) => match scene.check(&Limits { memory_bytes: 64.0 * (1 << 20) as f64 }) {
+        Ok(scene) => match scene.check(&Limits { memory_bytes: 64.0 * (1 << 20) as f64, ..Limits::default() }) {
             Err(e) => {
                 assert!(!e.message.is_empty(), "empty check error for field {}", e.field);
                 assert!(!e.to_string().is_empty());

@@ -124,6 +124,22 @@ fn a_step_count_beyond_the_limit_is_refused_with_the_number() {
 }
 
 #[test]
+fn an_estimated_wall_time_beyond_the_limit_is_refused_and_above_an_hour_warned() {
+    // 1e9 steps (the step limit) of 30 × 650 nodes: 1.95e13 node updates, 975000 s at the
+    // assumed 2e7 per second, plus 8e9 disc updates at 1e7 per second (800 s): 271.1 h,
+    // beyond the default week (168 h).
+    let e = error_of(&settling_with(|v| v["duration"] = json!(36000.0)));
+    assert_eq!(e.field, "duration");
+    assert!(e.message.contains("1000000000 fluid steps") && e.message.contains("271.1 h"), "{e}");
+    assert!(e.message.contains("168.0 h allowed"), "{e}");
+    // 5e6 steps: 4875 s estimated, accepted with a warning giving the estimate.
+    let c = Scene::from_json(&settling_with(|v| v["duration"] = json!(180.0))).unwrap();
+    let c = c.check(&Limits::default()).unwrap();
+    assert!((c.derived.wall_seconds_estimate - 4875.0 - 4.0).abs() < 1e-6, "{}", c.derived.wall_seconds_estimate);
+    assert!(c.warnings.iter().any(|w| w.contains("estimated wall time 1.4 h")), "{:?}", c.warnings);
+}
+
+#[test]
 fn circle_treatments_the_scene_runner_cannot_assemble_are_refused_by_check() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/channel-with-cylinder.json");
     let mut v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();

@@ -92,7 +92,7 @@ fn lattice_mach_above_the_limit_is_refused_and_above_the_warning_warns() {
 #[test]
 fn a_domain_that_does_not_fit_in_memory_is_refused() {
     let s = Scene::from_json(&with(&["lattice", "nodes"], serde_json::json!([100000, 100000]))).unwrap();
-    let e = s.check(&Limits { memory_bytes: 8e9 }).unwrap_err();
+    let e = s.check(&Limits { memory_bytes: 8e9, ..Limits::default() }).unwrap_err();
     assert_eq!(e.field, "lattice.nodes");
     assert!(e.message.contains("GiB"), "{e}");
 }

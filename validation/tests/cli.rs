@@ -191,3 +191,29 @@ fn an_output_directory_that_cannot_be_created_exits_2() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("output directory"));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_panic_inside_a_run_exits_1_and_writes_run_json_with_the_error() {
+    let dir = temp("panic");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("c.json");
+    std::fs::write(&scene, scene_with(|v| v["duration"] = serde_json::json!(0.5))).unwrap();
+    let out = dir.join("out");
+    // The hidden fault hook panics inside a rayon task at the first sample after the start.
+    let o = lbdem()
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .env("LBDEM_TEST_FAULT", "panic-in-step")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("internal error") && err.contains("injected fault"), "{err}");
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["status"], "error");
+    let message = run["message"].as_str().unwrap();
+    assert!(message.contains("injected fault") && message.contains("run.rs:"), "{message}");
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -245,6 +245,27 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         ));
     }
     let steps = steps as u64;
+    let node_updates = (nx * ny) as f64 * steps as f64;
+    let disc_updates = s.particles.len() as f64 * dem_substeps as f64 * steps as f64;
+    let wall_seconds_estimate =
+        node_updates / ESTIMATE_NODE_UPDATES_PER_SECOND + disc_updates / ESTIMATE_DISC_UPDATES_PER_SECOND;
+    let hours = wall_seconds_estimate / 3600.0;
+    if wall_seconds_estimate > limits.wall_seconds {
+        return Err(SceneError::new(
+            "duration",
+            format!(
+                "gives {steps} fluid steps of {nx} × {ny} nodes{}: an estimated {hours:.1} h of wall time (at {:e} node updates/s), more than the {:.1} h allowed; shorten the duration or coarsen the lattice",
+                if s.particles.is_empty() { String::new() } else { format!(" and {} discs × {dem_substeps} DEM sub-steps", s.particles.len()) },
+                ESTIMATE_NODE_UPDATES_PER_SECOND,
+                limits.wall_seconds / 3600.0
+            ),
+        ));
+    }
+    if wall_seconds_estimate > WALL_TIME_WARNING {
+        warnings.push(format!(
+            "estimated wall time {hours:.1} h ({steps} steps of {nx} × {ny} nodes at {ESTIMATE_NODE_UPDATES_PER_SECOND:e} node updates/s)"
+        ));
+    }
     let nu_lattice = viscosity_from_tau(tau);
     let length = s.length_scale.unwrap_or(ly);
     let viscosity = units.viscosity_to_si(nu_lattice);
@@ -259,6 +280,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         steps,
         dem_substeps,
         memory_bytes,
+        wall_seconds_estimate,
     };
     Ok(CheckedScene { scene: s.clone(), derived, warnings })
 }

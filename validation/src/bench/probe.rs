@@ -248,8 +248,9 @@ impl<'p, T: Real> SceneProbe<'p, T> {
 }}"#
         );
         let scene = Scene::from_json(&json).map_err(|e| BenchError::Scene(e.to_string()))?;
-        let checked =
-            scene.check(&Limits { memory_bytes: f64::INFINITY }).map_err(|e| BenchError::Scene(e.to_string()))?;
+        let checked = scene
+            .check(&Limits { memory_bytes: f64::INFINITY, wall_seconds: f64::INFINITY })
+            .map_err(|e| BenchError::Scene(e.to_string()))?;
         let sim = Simulation::<T>::from_scene(&checked).map_err(|e| BenchError::Scene(e.to_string()))?;
         if sim.particles.is_some() || (sim.fluid.force().is_some() != body_force) {
             return Err(BenchError::Scene("the bench scene was not assembled as asked".into()));

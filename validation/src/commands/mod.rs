@@ -1,5 +1,6 @@
 //! The `lbdem` subcommands. Each returns an [`ExitCode`]-ready outcome; only these print.
 
+pub mod panic_guard;
 pub mod run;
 pub mod validate;
 

@@ -2,8 +2,9 @@
 //! status 2 and writing nothing), runs it, and writes the final fields as VTK image data, the
 //! time series as CSV, and the derived numbers as JSON.
 
-use super::Outcome;
+use super::{panic_guard, Outcome};
 use crate::report::{write_atomic, write_json};
+use rayon::prelude::*;
 use solver::scene::{Limits, Scene};
 use solver::simulation::{AnySimulation, Observer, Simulation, SimulationError};
 use solver::Real;
@@ -77,8 +78,35 @@ impl<T: Real> Observer<T> for TimeSeries {
     }
 }
 
-/// Runs a scene file; `out` defaults to `runs/<scene file stem>`.
+/// Runs a scene file; `out` defaults to `runs/<scene file stem>`. A panic anywhere in it is
+/// an internal error: reported, recorded in `run.json` (status "error"), exit status 1.
 pub fn run(scene_path: &Path, out: Option<&Path>) -> Outcome {
+    let out: PathBuf = match out {
+        Some(o) => o.to_path_buf(),
+        None => {
+            let stem =
+                scene_path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "scene".into());
+            PathBuf::from("runs").join(stem)
+        }
+    };
+    match panic_guard::catch(|| run_scene(scene_path, &out)) {
+        Ok(outcome) => outcome,
+        Err(message) => {
+            eprintln!("error: internal error in lbdem (a bug; please report it with the scene): {message}");
+            let summary = serde_json::json!({
+                "status": "error",
+                "scene_file": scene_path.display().to_string(),
+                "message": format!("internal error: {message}"),
+            });
+            if let Err(e) = write_json(&out.join("run.json"), &summary) {
+                eprintln!("error: cannot write {}: {e}", out.join("run.json").display());
+            }
+            Outcome::Failed
+        }
+    }
+}
+
+fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
     let text = match std::fs::read_to_string(scene_path) {
         Ok(t) => t,
         Err(e) => {
@@ -93,7 +121,7 @@ pub fn run(scene_path: &Path, out: Option<&Path>) -> Outcome {
             return Outcome::BadInput;
         }
     };
-    let limits = Limits { memory_bytes: 0.8 * super::available_memory() };
+    let limits = Limits { memory_bytes: 0.8 * super::available_memory(), ..Limits::default() };
     let checked = match scene.check(&limits) {
         Ok(c) => c,
         Err(e) => {
@@ -124,25 +152,36 @@ pub fn run(scene_path: &Path, out: Option<&Path>) -> Outcome {
     for w in &checked.warnings {
         eprintln!("warning: {w}");
     }
-    let out: PathBuf = match out {
-        Some(o) => o.to_path_buf(),
-        None => {
-            let stem =
-                scene_path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "scene".into());
-            PathBuf::from("runs").join(stem)
-        }
-    };
     let every = (checked.scene.output.every / checked.scene.lattice.dt).round().max(1.0) as u64;
     let probes = checked.scene.output.probes.clone();
     let result = match sim {
-        AnySimulation::F32(s) => execute(s, every, probes, checked.scene.output.vtk, &out, &checked),
-        AnySimulation::F64(s) => execute(s, every, probes, checked.scene.output.vtk, &out, &checked),
+        AnySimulation::F32(s) => execute(s, every, probes, checked.scene.output.vtk, out, &checked),
+        AnySimulation::F64(s) => execute(s, every, probes, checked.scene.output.vtk, out, &checked),
     };
     match result {
         Ok(()) => Outcome::Success,
         Err(e) => {
             eprintln!("error: {e}");
             Outcome::Failed
+        }
+    }
+}
+
+/// The injected fault of the CLI tests: a panic inside a rayon task at the first sample after
+/// the start, i.e. in the middle of the run.
+struct Fault {
+    samples: usize,
+}
+
+impl<T: Real> Observer<T> for Fault {
+    fn observe(&mut self, _: &Simulation<T>) {
+        self.samples += 1;
+        if self.samples == 2 {
+            (0..4).into_par_iter().for_each(|k| {
+                if k == 3 {
+                    panic!("injected fault (LBDEM_TEST_FAULT=panic-in-step)");
+                }
+            });
         }
     }
 }
@@ -160,8 +199,12 @@ fn execute<T: Real>(
     let mut series = TimeSeries::new(probes, discs);
     let bar = super::progress_bar(sim.derived.steps);
     let start = Instant::now();
+    let mut fault = (panic_guard::injected_fault().as_deref() == Some("panic-in-step")).then_some(Fault { samples: 0 });
     let outcome = {
-        let mut observers: [&mut dyn Observer<T>; 1] = [&mut series];
+        let mut observers: Vec<&mut dyn Observer<T>> = vec![&mut series];
+        if let Some(f) = fault.as_mut() {
+            observers.push(f);
+        }
         sim.run(&mut observers, every, |n, _| bar.set_position(n))
     };
     bar.finish_and_clear();
@@ -170,12 +213,13 @@ fn execute<T: Real>(
     let mlups = (l.nx * l.ny) as f64 * sim.fluid.steps() as f64 / seconds / 1e6;
     // The series up to the last good sample is worth keeping even after a divergence.
     write_atomic(&out.join("series.csv"), series.csv().as_bytes()).map_err(|e| e.to_string())?;
-    let diverged = match &outcome {
-        Err(SimulationError::Diverged(d)) => Some(d.to_string()),
-        Err(e) => return Err(e.to_string()),
-        Ok(()) => None,
+    let (status, failure) = match &outcome {
+        Ok(()) => ("completed", None),
+        Err(SimulationError::Diverged(d)) => ("diverged", Some(d.to_string())),
+        Err(e) => ("error", Some(e.to_string())),
     };
-    if vtk && diverged.is_none() {
+    let diverged = (status == "diverged").then(|| failure.clone()).flatten();
+    if vtk && failure.is_none() {
         let mut rho = Vec::with_capacity(l.nx * l.ny);
         let mut vel = Vec::with_capacity(l.nx * l.ny);
         for y in 0..l.ny {
@@ -189,6 +233,8 @@ fn execute<T: Real>(
         write_atomic(&out.join("fields.vti"), doc.as_bytes()).map_err(|e| e.to_string())?;
     }
     let summary = serde_json::json!({
+        "status": status,
+        "message": failure,
         "scene": checked.scene.name,
         "derived": checked.derived,
         "warnings": checked.warnings,
@@ -213,8 +259,8 @@ fn execute<T: Real>(
     });
     write_json(&out.join("run.json"), &summary).map_err(|e| e.to_string())?;
     eprintln!("wrote {} ({:.1} s, {:.1} MLUPS)", out.display(), seconds, mlups);
-    match diverged {
-        Some(d) => Err(d),
+    match failure {
+        Some(f) => Err(f),
         None => Ok(()),
     }
 }
