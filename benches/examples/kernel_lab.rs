@@ -18,13 +18,13 @@ unsafe impl<T> Sync for P<T> {}
 fn offsets(l: &Layout) -> [isize; Q] {
     let mut o = [0isize; Q];
     for i in 0..Q {
-        o[i] = (i * l.plane) as isize - (E[i][0] as isize + E[i][1] as isize * l.sx as isize);
+        o[i] = (i * l.plane()) as isize - (E[i][0] as isize + E[i][1] as isize * l.sx() as isize);
     }
     o
 }
 
 fn chunk(l: &Layout) -> usize {
-    (16_384 / l.nx.max(1)).clamp(1, 64)
+    (16_384 / l.nx().max(1)).clamp(1, 64)
 }
 
 // ---------------- v0: baseline (copy of the current kernel)
@@ -34,9 +34,9 @@ fn v0<T: Real, C: Collide<T>>(src: &[T], dst: &mut [T], l: &Layout, op: &C) -> O
     let d = P(dst.as_mut_ptr());
     let s = P(src.as_ptr() as *mut T);
     let c = chunk(l);
-    (0..l.ny.div_ceil(c)).into_par_iter().for_each(|t| {
+    (0..l.ny().div_ceil(c)).into_par_iter().for_each(|t| {
         let (d, s) = (d, s);
-        for y in t * c..((t + 1) * c).min(l.ny) {
+        for y in t * c..((t + 1) * c).min(l.ny()) {
             if unsafe { row0::<T, C>(s.0, d.0, l, y, &off, op) } {
                 bad.fetch_min(y, Ordering::Relaxed);
             }
@@ -58,7 +58,7 @@ unsafe fn row0<T: Real, C: Collide<T>>(
     let start = l.node(0, y as isize);
     let cs2 = T::from_f64(CS2);
     let mut ok = true;
-    for n in start..start + l.nx {
+    for n in start..start + l.nx() {
         let mut f = [T::ZERO; Q];
         for i in 0..Q {
             f[i] = *src.offset(n as isize + off[i]);
@@ -66,7 +66,7 @@ unsafe fn row0<T: Real, C: Collide<T>>(
         let (rho, ux, uy) = op.collide::<false>(&mut f, T::ZERO, T::ZERO);
         ok &= (rho > T::ZERO) & (ux * ux + uy * uy < cs2);
         for i in 0..Q {
-            *dst.add(i * l.plane + n) = f[i];
+            *dst.add(i * l.plane() + n) = f[i];
         }
     }
     !ok
@@ -93,10 +93,10 @@ fn vb<T: Real, C: Collide<T>, const LN: usize, const NT: bool>(
     let d = P(dst.as_mut_ptr());
     let s = P(src.as_ptr() as *mut T);
     let c = rows;
-    (0..l.ny.div_ceil(c)).into_par_iter().for_each(|t| {
+    (0..l.ny().div_ceil(c)).into_par_iter().for_each(|t| {
         let (d, s) = (d, s);
         let y0 = t * c;
-        let y1 = ((t + 1) * c).min(l.ny);
+        let y1 = ((t + 1) * c).min(l.ny());
         let b = unsafe {
             match isa {
                 Isa::Base => band::<T, C, LN, NT>(s.0, d.0, l, y0, y1, &off, op),
@@ -190,8 +190,8 @@ unsafe fn rowb<T: Real, C: Collide<T>, const LN: usize, const NT: bool>(
     op: &C,
 ) -> bool {
     let start = l.node(0, y as isize);
-    let end = start + l.nx;
-    let plane = l.plane;
+    let end = start + l.nx();
+    let plane = l.plane();
     let mut ok = true;
     let mut n = start;
     if NT {
@@ -371,14 +371,18 @@ fn run_op<T: Real, C: Collide<T>>(
     let mut l = Layout::new(nx, nx);
     if let Ok(m) = std::env::var("PLANE_MOD") {
         let m: usize = m.parse().unwrap();
-        let nodes = l.sx * (l.ny + 2);
+        let nodes = l.sx() * (l.ny() + 2);
         let mut p = nodes.div_ceil(512) * 512 + m;
         if p - 512 >= nodes {
             p -= 512;
         }
-        l.plane = p;
+        l = Layout::with_plane(nx, nx, p).expect("PLANE_MOD gives a plane shorter than the nodes");
     }
-    eprintln!("plane = {} elements, plane bytes mod 4096 = {}", l.plane, (l.plane * std::mem::size_of::<T>()) % 4096);
+    eprintln!(
+        "plane = {} elements, plane bytes mod 4096 = {}",
+        l.plane(),
+        (l.plane() * std::mem::size_of::<T>()) % 4096
+    );
     let sides = Sides::periodic();
     let links = build_links::<T>(&l, &sides, None);
     let shift = shift_bytes / std::mem::size_of::<T>();
@@ -432,8 +436,8 @@ fn run_op<T: Real, C: Collide<T>>(
                         "avx512" => vb::<T, _, 16, false>(src, dst, &l, &op, Isa::Avx512, chunk(&l)),
                         "avx512_8" => vb::<T, _, 8, false>(src, dst, &l, &op, Isa::Avx512, chunk(&l)),
                         "avx512_nt" => vb::<T, _, 16, true>(src, dst, &l, &op, Isa::Avx512, chunk(&l)),
-                        "avx2_band" => vb::<T, _, 8, false>(src, dst, &l, &op, Isa::Avx2, l.ny.div_ceil(threads)),
-                        "avx2_nt_band" => vb::<T, _, 8, true>(src, dst, &l, &op, Isa::Avx2, l.ny.div_ceil(threads)),
+                        "avx2_band" => vb::<T, _, 8, false>(src, dst, &l, &op, Isa::Avx2, l.ny().div_ceil(threads)),
+                        "avx2_nt_band" => vb::<T, _, 8, true>(src, dst, &l, &op, Isa::Avx2, l.ny().div_ceil(threads)),
                         p if p.starts_with("p") => {
                             let parts: Vec<&str> = p.split(':').collect();
                             let mut cfg = KernelConfig::auto::<T>(&l);

@@ -11,8 +11,10 @@ use crate::units::{tau_from_viscosity, viscosity_from_tau, UnitSystem};
 use serde::{Deserialize, Serialize};
 
 mod check;
+mod json;
 mod particles;
 use check::{check, finite2, non_negative, positive};
+pub use json::MAX_SCENE_BYTES;
 
 /// Lattice Mach number above which a scene is refused.
 pub const MACH_LIMIT: f64 = 0.3;
@@ -381,15 +383,32 @@ pub struct Derived {
     pub wall_seconds_estimate: f64,
 }
 
-/// A scene that passed every check, with its derived numbers and any warnings.
+/// A scene that passed every check, with its derived numbers and any warnings. Only
+/// [`Scene::check`] makes one (the fields are private), so a simulation built from it never
+/// meets a value the checker did not accept.
 #[derive(Clone, Debug)]
 pub struct CheckedScene {
-    pub scene: Scene,
-    pub derived: Derived,
-    pub warnings: Vec<String>,
+    scene: Scene,
+    derived: Derived,
+    warnings: Vec<String>,
 }
 
 impl CheckedScene {
+    /// The scene as checked.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The numbers derived from it.
+    pub fn derived(&self) -> &Derived {
+        &self.derived
+    }
+
+    /// What the user should hear before the run.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
     pub fn units(&self) -> UnitSystem {
         self.scene.units()
     }
@@ -443,8 +462,10 @@ const TOP_LEVEL: &[&str] = &[
 
 impl Scene {
     /// Parses a scene. Malformed JSON is reported with line and column; a value of the wrong
-    /// type or an unknown field with the section it is in.
+    /// type or an unknown field with the section it is in; a key given twice with its path; a
+    /// text over [`MAX_SCENE_BYTES`] is refused unread.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
+        json::refuse_oversized_or_duplicated(text)?;
         let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
             SceneError::new("", format!("the scene is not valid JSON at line {} column {}: {e}", e.line(), e.column()))
         })?;

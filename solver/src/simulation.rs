@@ -103,7 +103,7 @@ pub enum AnySimulation {
 
 impl AnySimulation {
     pub fn from_scene(checked: &CheckedScene) -> Result<Self, SimulationError> {
-        Ok(match checked.scene.precision {
+        Ok(match checked.scene().precision {
             Precision::F32 => AnySimulation::F32(Simulation::from_scene(checked)?),
             Precision::F64 => AnySimulation::F64(Simulation::from_scene(checked)?),
         })
@@ -113,9 +113,9 @@ impl AnySimulation {
 impl<T: Real> Simulation<T> {
     /// Assembles the run a checked scene describes.
     pub fn from_scene(checked: &CheckedScene) -> Result<Self, SimulationError> {
-        let s = &checked.scene;
+        let s = checked.scene();
         let units = checked.units();
-        let d = &checked.derived;
+        let d = checked.derived();
         let [nx, ny] = s.lattice.nodes;
         let b = &s.boundaries;
         let sides = Sides {
@@ -228,10 +228,10 @@ impl<T: Real> Simulation<T> {
     /// Density (kg/m³) and velocity (m/s) at a point (m), bilinear between node centres.
     pub fn probe(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
         let l = self.fluid.layout();
-        let gx = (self.units.length_to_lattice(p[0]) - 0.5).clamp(0.0, (l.nx - 1) as f64);
-        let gy = (self.units.length_to_lattice(p[1]) - 0.5).clamp(0.0, (l.ny - 1) as f64);
+        let gx = (self.units.length_to_lattice(p[0]) - 0.5).clamp(0.0, (l.nx() - 1) as f64);
+        let gy = (self.units.length_to_lattice(p[1]) - 0.5).clamp(0.0, (l.ny() - 1) as f64);
         let (x0, y0) = (gx.floor() as usize, gy.floor() as usize);
-        let (x1, y1) = ((x0 + 1).min(l.nx - 1), (y0 + 1).min(l.ny - 1));
+        let (x1, y1) = ((x0 + 1).min(l.nx() - 1), (y0 + 1).min(l.ny() - 1));
         let (tx, ty) = (gx - x0 as f64, gy - y0 as f64);
         let mut rho = 0.0;
         let mut u = [0.0; 2];
@@ -258,7 +258,7 @@ fn assemble_particles(
     sides: &Sides,
     solid: Option<Vec<bool>>,
 ) -> Result<CoupledDiscs, SimulationError> {
-    let s = &checked.scene;
+    let s = checked.scene();
     let units = checked.units();
     let dem = s.dem.as_ref().ok_or_else(|| SimulationError::Unsupported {
         field: "dem".into(),
@@ -347,5 +347,5 @@ fn assemble_particles(
         .with_outlets(outlets);
     let psm = PsmParams { weighting: s.coupling.weighting, solid_collision: s.coupling.solid_collision };
     let periodic = [sides.west == SideCondition::Periodic, sides.south == SideCondition::Periodic];
-    Ok(CoupledDiscs::new(system, psm, periodic, units, t, checked.derived.dem_substeps, solid))
+    Ok(CoupledDiscs::new(system, psm, periodic, units, t, checked.derived().dem_substeps, solid))
 }

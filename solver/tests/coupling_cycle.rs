@@ -17,7 +17,7 @@ fn scene_file(name: &str) -> Scene {
 fn the_paper_scenes_build_with_their_particles() {
     for (name, discs, substeps) in [("settling-paper.json", 1, 8), ("dkt-paper.json", 2, 20)] {
         let checked = scene_file(name).check(&Limits::default()).unwrap();
-        assert_eq!(checked.derived.dem_substeps, substeps, "{name}");
+        assert_eq!(checked.derived().dem_substeps, substeps, "{name}");
         let mut sim = Simulation::<f64>::from_scene(&checked).unwrap();
         let p = sim.particles.as_ref().expect("particles assembled");
         assert_eq!(p.dem().discs().len(), discs);
@@ -64,8 +64,8 @@ fn total_momentum(sim: &Simulation<f64>) -> [f64; 2] {
     let u = sim.units;
     let scale = u.density * u.dx * u.dx * u.dx / u.dt;
     let mut j = [0.0; 2];
-    for y in 0..l.ny {
-        for x in 0..l.nx {
+    for y in 0..l.ny() {
+        for x in 0..l.nx() {
             let (_, jx, jy) = moments(&sim.fluid.node_populations(x, y));
             j[0] += jx * scale;
             j[1] += jy * scale;
@@ -99,11 +99,15 @@ fn coasting_disc_in_a_periodic_box_conserves_total_momentum() {
 /// and SC1 (d' = −(ρ_f/ρ_s) d) must stay well behaved on the same scene.
 #[test]
 fn sc3_on_a_moving_disc_diverges_and_is_reported_while_sc1_settles() {
-    use solver::scene::SolidCollision;
+    use solver::coupling::{CoupledDiscs, PsmParams};
+    use solver::scene::{SolidCollision, Weighting};
     let checked = scene_file("settling-paper.json").check(&Limits::default()).unwrap();
-    let mut sc3 = checked.clone();
-    sc3.scene.coupling.solid_collision = SolidCollision::Sc3;
-    let mut sim = Simulation::<f64>::from_scene(&sc3).unwrap();
+    // `check` refuses SC3 for a moving disc, so the coupling is swapped after assembly.
+    let mut sim = Simulation::<f64>::from_scene(&checked).unwrap();
+    let sc1 = sim.particles.take().unwrap();
+    let psm = PsmParams { weighting: Weighting::TauDependent, solid_collision: SolidCollision::Sc3 };
+    let substeps = checked.derived().dem_substeps;
+    sim.particles = Some(CoupledDiscs::new(sc1.dem().clone(), psm, [false; 2], checked.units(), 1.0, substeps, None));
     let diverged = (0..200).find_map(|k| sim.step().err().map(|e| (k, e.to_string())));
     let (k, message) = diverged.expect("SC3 on a moving disc should diverge within 200 steps");
     // Growth 1 + 2ρ_f/ρ_s = 2 per step from |d| ~ 1e-5: about 15–40 steps to reach c_s.

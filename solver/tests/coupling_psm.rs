@@ -149,8 +149,8 @@ fn disc_at_rest_in_fluid_at_rest_feels_no_force() {
 fn total_momentum(fluid: &Fluid<f64>) -> [f64; 2] {
     let l = *fluid.layout();
     let mut j = [0.0; 2];
-    for y in 0..l.ny {
-        for x in 0..l.nx {
+    for y in 0..l.ny() {
+        for x in 0..l.nx() {
             let (_, jx, jy) = moments(&fluid.node_populations(x, y));
             j[0] += jx;
             j[1] += jy;

@@ -137,7 +137,7 @@ fn a_scene_disc_falling_onto_a_cylinder_in_a_fluid_rests_on_it() {
     let checked = Scene::from_json(&cylinder_scene(0.0)).unwrap().check(&Limits::default()).unwrap();
     let mut sim = Simulation::<f64>::from_scene(&checked).unwrap();
     assert_eq!(sim.particles.as_ref().unwrap().dem().obstacles().len(), 1);
-    while sim.fluid.steps() < checked.derived.steps {
+    while sim.fluid.steps() < checked.derived().steps {
         sim.step().unwrap();
     }
     let d = &sim.particles.as_ref().unwrap().dem().discs()[0];

@@ -114,7 +114,7 @@ fn a_coupled_disc_crossing_the_seam_moves_as_one_that_does_not() {
         let mut sim = Simulation::<f64>::from_scene(&checked).unwrap();
         let mut min_area: f64 = f64::INFINITY;
         let mut history = Vec::new();
-        while sim.fluid.steps() < checked.derived.steps {
+        while sim.fluid.steps() < checked.derived().steps {
             sim.step().unwrap();
             let p = sim.particles.as_ref().unwrap();
             min_area = min_area.min(p.psm().map().area(0));

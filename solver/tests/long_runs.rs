@@ -22,8 +22,8 @@ fn operators(tau: f64) -> [CollisionOperator<f64>; 3] {
 fn max_speed(f: &Fluid<f64>) -> f64 {
     let l = f.layout();
     let mut m: f64 = 0.0;
-    for y in 0..l.ny {
-        for x in 0..l.nx {
+    for y in 0..l.ny() {
+        for x in 0..l.nx() {
             let u = f.velocity(x, y);
             m = m.max(u[0].hypot(u[1]));
         }
@@ -113,7 +113,7 @@ fn mass_is_conserved_in_closed_boxes_with_particles() {
         let m0 = sim.fluid.total_mass();
         let mut moved = 0.0f64;
         let start = sim.particles.as_ref().expect("particles").dem().discs()[0].position;
-        while sim.fluid.steps() < checked.derived.steps {
+        while sim.fluid.steps() < checked.derived().steps {
             sim.step().expect("runs");
             let p = sim.particles.as_ref().expect("particles").dem().discs()[0].position;
             moved = moved.max((p - start).norm());

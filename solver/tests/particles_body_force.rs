@@ -58,7 +58,7 @@ fn settle(gravity: f64, body_force: Option<f64>) -> (f64, f64, f64, Simulation<f
     let mut sim = simulation(&box_scene(gravity, body_force));
     if let Some(a) = body_force {
         let al = lattice(a);
-        let ny = sim.fluid.layout().ny as f64;
+        let ny = sim.fluid.layout().ny() as f64;
         sim.fluid.initialise(|_, y| ((3.0 * al * (y as f64 + 0.5 - 0.5 * ny)).exp(), 0.0, 0.0));
     }
     let mut earlier = 0.0;

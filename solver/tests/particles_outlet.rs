@@ -135,13 +135,13 @@ fn a_disc_carried_out_of_the_channel_is_removed_once_and_the_run_goes_on() {
     let d1 = &p.dem().discs()[1];
     assert!(!d1.is_removed() && d1.position.x < L && d1.velocity.x > 0.0, "disc 1: {d1:?}");
     let l = *sim.fluid.layout();
-    for y in 0..l.ny {
-        for x in 0..l.nx {
+    for y in 0..l.ny() {
+        for x in 0..l.nx() {
             let u = sim.fluid.velocity(x, y);
             assert!(sim.fluid.density(x, y).is_finite() && u[0].is_finite() && u[1].is_finite());
         }
     }
-    let mass = sim.fluid.total_mass() / (l.nx * l.ny) as f64;
+    let mass = sim.fluid.total_mass() / (l.nx() * l.ny()) as f64;
     println!("mean lattice density at the end {mass:.5}, disc 1 at x = {:.4} m", d1.position.x);
     assert!((mass - 1.0).abs() < 0.02, "mean density {mass}");
 }
@@ -162,8 +162,8 @@ fn the_removal_does_nothing_while_every_disc_is_inside() {
         assert_eq!(dem(&with).discs(), dem(&without).discs(), "step {}", with.fluid.steps());
         compared += 1;
         if compared % 100 == 0 {
-            for y in 0..l.ny {
-                for x in 0..l.nx {
+            for y in 0..l.ny() {
+                for x in 0..l.nx() {
                     assert_eq!(with.fluid.density(x, y).to_bits(), without.fluid.density(x, y).to_bits());
                     assert_eq!(with.fluid.velocity(x, y), without.fluid.velocity(x, y));
                 }

@@ -325,8 +325,8 @@ fn exercise(seed: u64, text: &str, stats: &mut [usize; 3]) {
                 1
             }
             Ok(checked) => {
-                let [nx, ny] = checked.scene.lattice.nodes;
-                if nx * ny <= 4096 && checked.derived.dem_substeps <= 1000 {
+                let [nx, ny] = checked.scene().lattice.nodes;
+                if nx * ny <= 4096 && checked.derived().dem_substeps <= 1000 {
                     if let Ok(mut sim) = Simulation::<f64>::from_scene(&checked) {
                         for _ in 0..3 {
                             if sim.step().is_err() {

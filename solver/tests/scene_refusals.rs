@@ -135,8 +135,8 @@ fn an_estimated_wall_time_beyond_the_limit_is_refused_and_above_an_hour_warned()
     // 5e6 steps: 4875 s estimated, accepted with a warning giving the estimate.
     let c = Scene::from_json(&settling_with(|v| v["duration"] = json!(180.0))).unwrap();
     let c = c.check(&Limits::default()).unwrap();
-    assert!((c.derived.wall_seconds_estimate - 4875.0 - 4.0).abs() < 1e-6, "{}", c.derived.wall_seconds_estimate);
-    assert!(c.warnings.iter().any(|w| w.contains("estimated wall time 1.4 h")), "{:?}", c.warnings);
+    assert!((c.derived().wall_seconds_estimate - 4875.0 - 4.0).abs() < 1e-6, "{}", c.derived().wall_seconds_estimate);
+    assert!(c.warnings().iter().any(|w| w.contains("estimated wall time 1.4 h")), "{:?}", c.warnings());
 }
 
 #[test]
@@ -147,4 +147,28 @@ fn circle_treatments_the_scene_runner_cannot_assemble_are_refused_by_check() {
     let e = error_of(&v.to_string());
     assert_eq!(e.field, "obstacles[0].treatment");
     assert!(e.message.contains("staircase"), "{e}");
+}
+
+#[test]
+fn what_the_simulation_could_not_assemble_is_refused_by_check_with_the_field() {
+    // A domain size that overflows: the DEM walls would sit at infinity.
+    let e = error_of(&settling_with(|v| v["lattice"]["dx"] = json!(1e306)));
+    assert_eq!(e.field, "lattice.dx", "{e}");
+    assert!(e.message.contains("inf"), "{e}");
+    // Δt/Δx overflows: every lattice velocity would be ∞ · 0 = NaN.
+    let e = error_of(&settling_with(|v| {
+        v["lattice"]["dx"] = json!(1e-300);
+        v["lattice"]["dt"] = json!(1e10);
+    }));
+    assert_eq!(e.field, "lattice.dt", "{e}");
+    // A rectangle whose width overflows: the DEM obstacle needs a finite width.
+    let e = error_of(&settling_with(|v| {
+        v["obstacles"] = json!([{"shape": "rectangle", "min": [-1.7e308, 0.0], "max": [1.7e308, 0.01]}])
+    }));
+    assert_eq!(e.field, "obstacles[0].max", "{e}");
+    assert!(e.message.contains("finite"), "{e}");
+    // A disc whose mass overflows.
+    let e = error_of(&settling_with(|v| v["particles"][0]["density"] = json!(1e308)));
+    assert_eq!(e.field, "particles[0].density", "{e}");
+    assert!(e.message.contains("mass"), "{e}");
 }

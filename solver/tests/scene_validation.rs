@@ -35,11 +35,11 @@ fn error_of(text: &str) -> SceneError {
 #[test]
 fn the_good_scene_passes_with_its_derived_numbers() {
     let c = Scene::from_json(GOOD).unwrap().check(&Limits::default()).unwrap();
-    assert!((c.derived.tau - 0.8).abs() < 1e-12);
+    assert!((c.derived().tau - 0.8).abs() < 1e-12);
     // u = 0.01 m/s with Δx/Δt = 1 m/s is 0.01 lattice: Ma = 0.01·√3.
-    assert!((c.derived.mach - 0.01 * 3f64.sqrt()).abs() < 1e-12);
-    assert_eq!(c.derived.steps, 100);
-    assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    assert!((c.derived().mach - 0.01 * 3f64.sqrt()).abs() < 1e-12);
+    assert_eq!(c.derived().steps, 100);
+    assert!(c.warnings().is_empty(), "{:?}", c.warnings());
 }
 
 #[test]
@@ -86,7 +86,7 @@ fn lattice_mach_above_the_limit_is_refused_and_above_the_warning_warns() {
         .unwrap()
         .check(&Limits::default())
         .unwrap();
-    assert!(ok.warnings.iter().any(|w| w.contains("Mach")), "{:?}", ok.warnings);
+    assert!(ok.warnings().iter().any(|w| w.contains("Mach")), "{:?}", ok.warnings());
 }
 
 #[test]
@@ -161,7 +161,7 @@ fn dem_sub_steps_beyond_the_cap_are_refused() {
     let dt = 3.6e-5 / solver::scene::MAX_DEM_SUBSTEPS as f64;
     let ok = settling_with(|v| v["dem"]["dt"] = serde_json::json!(dt));
     let c = Scene::from_json(&ok).unwrap().check(&Limits::default()).unwrap();
-    assert_eq!(c.derived.dem_substeps, solver::scene::MAX_DEM_SUBSTEPS);
+    assert_eq!(c.derived().dem_substeps, solver::scene::MAX_DEM_SUBSTEPS);
 }
 
 #[test]

@@ -125,7 +125,7 @@ impl SolidMap {
     /// Rebuilds the map in place (keeps the allocation).
     pub fn rebuild(&mut self, discs: &[SolidDisc], layout: &Layout, periodic: [bool; 2], excluded: Option<&[bool]>) {
         self.cells.clear();
-        let (nx, ny) = (layout.nx as i64, layout.ny as i64);
+        let (nx, ny) = (layout.nx() as i64, layout.ny() as i64);
         let mut boxes = Vec::with_capacity(discs.len());
         for (k, d) in discs.iter().enumerate() {
             let r = d.radius;
@@ -146,7 +146,7 @@ impl SolidMap {
                         continue;
                     }
                     let (xu, yu) = (x as usize, y as usize);
-                    if excluded.map(|m| m[yu * layout.nx + xu]).unwrap_or(false) {
+                    if excluded.map(|m| m[yu * layout.nx() + xu]).unwrap_or(false) {
                         continue;
                     }
                     let eps = cell_fraction(d.center, r, i as f64, j as f64);
@@ -291,7 +291,7 @@ impl PartiallySaturatedCells {
         let sc = self.params.solid_collision;
         let mut offsets = [0isize; Q];
         for (i, o) in offsets.iter_mut().enumerate() {
-            *o = -(E[i][0] as isize + E[i][1] as isize * layout.sx as isize);
+            *o = -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize);
         }
         let cells = &self.map.cells;
         let mut start = 0;

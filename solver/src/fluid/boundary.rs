@@ -110,7 +110,7 @@ pub struct Link<T> {
 
 /// Which side owns a halo link, after periodic wrapping.
 fn owning_side<'a>(sides: &'a Sides, layout: &Layout, x: isize, y: isize) -> Option<&'a SideCondition> {
-    let (nx, ny) = (layout.nx as isize, layout.ny as isize);
+    let (nx, ny) = (layout.nx() as isize, layout.ny() as isize);
     // South and north own the corners: a wall beside an inlet or outlet keeps its no-slip.
     if y < 0 {
         Some(&sides.south)
@@ -129,7 +129,7 @@ fn owning_side<'a>(sides: &'a Sides, layout: &Layout, x: isize, y: isize) -> Opt
 fn inward_normal(x: isize, y: isize, layout: &Layout) -> [isize; 2] {
     if y < 0 {
         [0, 1]
-    } else if y >= layout.ny as isize {
+    } else if y >= layout.ny() as isize {
         [0, -1]
     } else if x < 0 {
         [1, 0]
@@ -148,7 +148,7 @@ fn wrap(v: isize, n: isize, periodic: bool) -> isize {
 
 /// Builds the links of the domain sides and of solid interior nodes (`solid[y * nx + x]`).
 pub fn build_links<T: Real>(layout: &Layout, sides: &Sides, solid: Option<&[bool]>) -> Vec<Link<T>> {
-    let (nx, ny) = (layout.nx as isize, layout.ny as isize);
+    let (nx, ny) = (layout.nx() as isize, layout.ny() as isize);
     let is_fluid = |x: isize, y: isize| -> bool {
         layout.contains(x, y) && solid.map(|s| !s[(y * nx + x) as usize]).unwrap_or(true)
     };
@@ -260,13 +260,13 @@ fn profile_velocity(
             // Node centres sit at (x + ½, y + ½); the crossing is midway between h and r.
             let sx = 0.5 * (hx + rx) as f64 + 0.5;
             let sy = 0.5 * (hy + ry) as f64 + 0.5;
-            if hx < 0 || hx >= layout.nx as isize {
-                let l = layout.ny as f64;
+            if hx < 0 || hx >= layout.nx() as isize {
+                let l = layout.ny() as f64;
                 let s = sy.clamp(0.0, l);
                 let un = 4.0 * peak * s * (l - s) / (l * l);
                 [if hx < 0 { un } else { -un }, 0.0]
             } else {
-                let l = layout.nx as f64;
+                let l = layout.nx() as f64;
                 let s = sx.clamp(0.0, l);
                 let un = 4.0 * peak * s * (l - s) / (l * l);
                 [0.0, if hy < 0 { un } else { -un }]

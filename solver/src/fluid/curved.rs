@@ -157,7 +157,7 @@ pub fn bouzidi_links<T: Real>(
     cut: &[CutLink],
     scheme: Interpolation,
 ) -> CurvedLinks<T> {
-    let (nx, ny) = (layout.nx as isize, layout.ny as isize);
+    let (nx, ny) = (layout.nx() as isize, layout.ny() as isize);
     let is_fluid = |x: isize, y: isize| x >= 0 && y >= 0 && x < nx && y < ny && !solid[(y * nx + x) as usize];
     let mut links = Vec::with_capacity(cut.len());
     let mut fallbacks = 0;

@@ -129,7 +129,7 @@ impl<T: Real> Fluid<T> {
 
     /// Whether node (x, y) is a solid obstacle node.
     pub fn is_solid(&self, x: usize, y: usize) -> bool {
-        self.solid.as_ref().map(|m| m[y * self.layout.nx + x]).unwrap_or(false)
+        self.solid.as_ref().map(|m| m[y * self.layout.nx() + x]).unwrap_or(false)
     }
 
     /// Multiplies every velocity inlet (for smooth ramps), 1 by default.
@@ -148,8 +148,8 @@ impl<T: Real> Fluid<T> {
     /// Sets every interior node's populations directly (f64, converted to `T`).
     pub fn initialise_populations(&mut self, pops: impl Fn(usize, usize) -> [f64; Q]) {
         let l = self.layout;
-        for y in 0..l.ny {
-            for x in 0..l.nx {
+        for y in 0..l.ny() {
+            for x in 0..l.nx() {
                 let n = l.node(x as isize, y as isize);
                 let f = if self.is_solid(x, y) { W } else { pops(x, y) };
                 for (i, fi) in f.iter().enumerate() {
@@ -195,8 +195,8 @@ impl<T: Real> Fluid<T> {
     pub fn total_mass(&self) -> f64 {
         let l = self.layout;
         let mut m = 0.0;
-        for y in 0..l.ny {
-            for x in 0..l.nx {
+        for y in 0..l.ny() {
+            for x in 0..l.nx() {
                 if !self.is_solid(x, y) {
                     m += self.density(x, y);
                 }
@@ -250,9 +250,9 @@ impl<T: Real> Fluid<T> {
     /// changed nodes) and names what is wrong there.
     fn diagnose(&self, row: usize) -> Divergence {
         let l = self.layout;
-        let rows = std::iter::once(row).chain(0..l.ny);
+        let rows = std::iter::once(row).chain(0..l.ny());
         for y in rows {
-            for x in 0..l.nx {
+            for x in 0..l.nx() {
                 if self.is_solid(x, y) {
                     continue;
                 }

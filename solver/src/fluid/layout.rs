@@ -6,25 +6,67 @@
 /// the same L1 set).
 const PLANE_PAD: usize = 48;
 
-/// Geometry of one population buffer.
+/// Geometry of one population buffer. The fields are private and only [`Layout::new`] makes
+/// one, so `sx`, `plane` and [`Layout::len`] always agree with `nx × ny`: the raw kernels
+/// trust them after checking a buffer against `len()` alone.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Layout {
-    /// Interior nodes along x.
-    pub nx: usize,
-    /// Interior nodes along y.
-    pub ny: usize,
-    /// Row stride, `nx + 2` (halo on both sides).
-    pub sx: usize,
-    /// Distance in elements between consecutive population planes.
-    pub plane: usize,
+    nx: usize,
+    ny: usize,
+    sx: usize,
+    plane: usize,
 }
 
 impl Layout {
+    /// The layout of an `nx × ny` interior.
+    ///
+    /// # Panics
+    /// If the buffer length `9 × plane` does not fit in `isize` (the kernels offset pointers
+    /// by signed plane distances).
     pub fn new(nx: usize, ny: usize) -> Self {
-        let sx = nx + 2;
-        let nodes = sx * (ny + 2);
-        let plane = nodes.div_ceil(16) * 16 + PLANE_PAD;
+        let sizes = || -> Option<(usize, usize)> {
+            let sx = nx.checked_add(2)?;
+            let nodes = sx.checked_mul(ny.checked_add(2)?)?;
+            let plane = nodes.checked_next_multiple_of(16)?.checked_add(PLANE_PAD)?;
+            let len = plane.checked_mul(9)?;
+            (len <= isize::MAX as usize).then_some((sx, plane))
+        };
+        let (sx, plane) = sizes().unwrap_or_else(|| panic!("a {nx} × {ny} lattice does not fit in memory"));
         Self { nx, ny, sx, plane }
+    }
+
+    /// As [`Layout::new`] with a chosen plane distance (for experiments with the planes'
+    /// cache alignment); `None` unless a plane holds the `(nx + 2)(ny + 2)` nodes and the
+    /// buffer fits in `isize`.
+    pub fn with_plane(nx: usize, ny: usize, plane: usize) -> Option<Self> {
+        let l = Self::new(nx, ny);
+        let nodes = l.sx * (ny + 2);
+        (plane >= nodes && plane.checked_mul(9).is_some_and(|len| len <= isize::MAX as usize))
+            .then_some(Self { plane, ..l })
+    }
+
+    /// Interior nodes along x.
+    #[inline(always)]
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+
+    /// Interior nodes along y.
+    #[inline(always)]
+    pub fn ny(&self) -> usize {
+        self.ny
+    }
+
+    /// Row stride, `nx + 2` (halo on both sides).
+    #[inline(always)]
+    pub fn sx(&self) -> usize {
+        self.sx
+    }
+
+    /// Distance in elements between consecutive population planes.
+    #[inline(always)]
+    pub fn plane(&self) -> usize {
+        self.plane
     }
 
     /// Index within a plane of node (x, y); the interior is 0 ≤ x < nx, 0 ≤ y < ny and the halo

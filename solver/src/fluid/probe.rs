@@ -116,14 +116,14 @@ fn solve(a: &mut [[f64; 6]; 6], b: &mut [f64; 6], m: usize) -> Option<[f64; 6]> 
 /// fluid values (e.g. not inside an obstacle).
 pub fn pressure<T: Real>(fluid: &Fluid<T>, p: [f64; 2], is_fluid: impl Fn(usize, usize) -> bool) -> Option<f64> {
     let l = fluid.layout();
-    sample(l.nx, l.ny, p, |x, y| is_fluid(x, y).then(|| CS2 * (fluid.density(x, y) - 1.0))).map(|s| s.0)
+    sample(l.nx(), l.ny(), p, |x, y| is_fluid(x, y).then(|| CS2 * (fluid.density(x, y) - 1.0))).map(|s| s.0)
 }
 
 /// Velocity at `p` (lattice units), each component probed as in [`sample`].
 pub fn velocity<T: Real>(fluid: &Fluid<T>, p: [f64; 2], is_fluid: impl Fn(usize, usize) -> bool) -> Option<[f64; 2]> {
     let l = fluid.layout();
-    let ux = sample(l.nx, l.ny, p, |x, y| is_fluid(x, y).then(|| fluid.velocity(x, y)[0]))?;
-    let uy = sample(l.nx, l.ny, p, |x, y| is_fluid(x, y).then(|| fluid.velocity(x, y)[1]))?;
+    let ux = sample(l.nx(), l.ny(), p, |x, y| is_fluid(x, y).then(|| fluid.velocity(x, y)[0]))?;
+    let uy = sample(l.nx(), l.ny(), p, |x, y| is_fluid(x, y).then(|| fluid.velocity(x, y)[1]))?;
     Some([ux.0, uy.0])
 }
 

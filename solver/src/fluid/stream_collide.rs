@@ -134,7 +134,7 @@ impl KernelConfig {
         let bytes = 2 * layout.len() * std::mem::size_of::<T>();
         let stores =
             if streams::<T>(isa) && bytes > NON_TEMPORAL_MIN_BYTES { Stores::NonTemporal } else { Stores::Cached };
-        Self { isa, stores, rows_per_task: (16_384 / layout.nx.max(1)).clamp(1, 64) }
+        Self { isa, stores, rows_per_task: (16_384 / layout.nx().max(1)).clamp(1, 64) }
     }
 }
 
@@ -183,12 +183,12 @@ pub fn stream_collide_with<T: Real, C: Collide<T>, const FORCED: bool>(
     assert!(config.isa.available(), "the {} kernel needs a CPU feature this machine lacks", config.isa.name());
     let mut offsets = [0isize; Q];
     for (i, o) in offsets.iter_mut().enumerate() {
-        *o = (i * layout.plane) as isize - (E[i][0] as isize + E[i][1] as isize * layout.sx as isize);
+        *o = (i * layout.plane()) as isize - (E[i][0] as isize + E[i][1] as isize * layout.sx() as isize);
     }
     // Non-temporal blocks need every plane to start at the same offset within a cache line.
     let nt = config.stores == Stores::NonTemporal
         && streams::<T>(config.isa)
-        && (layout.plane * std::mem::size_of::<T>()).is_multiple_of(BLOCK_BYTES)
+        && (layout.plane() * std::mem::size_of::<T>()).is_multiple_of(BLOCK_BYTES)
         && matches!(std::mem::size_of::<T>(), 4 | 8);
     let kernel = Kernel {
         src: SharedPtr(src.as_ptr() as *mut T),
@@ -200,9 +200,9 @@ pub fn stream_collide_with<T: Real, C: Collide<T>, const FORCED: bool>(
     };
     let bad_row = AtomicUsize::new(usize::MAX);
     let chunk = config.rows_per_task.max(1);
-    let tasks = layout.ny.div_ceil(chunk);
+    let tasks = layout.ny().div_ceil(chunk);
     (0..tasks).into_par_iter().for_each(|t| {
-        let rows = t * chunk..((t + 1) * chunk).min(layout.ny);
+        let rows = t * chunk..((t + 1) * chunk).min(layout.ny());
         // SAFETY: see `Kernel::band`; tasks write disjoint row ranges of dst, and the ISA was
         // checked above.
         if let Some(y) = unsafe { kernel.band::<C, FORCED>(config.isa, nt, op, rows) } {
@@ -324,8 +324,8 @@ impl<T: Real> Kernel<T> {
     ) -> bool {
         debug_assert!(L == lanes::<T>() && L.is_multiple_of(W));
         let start = self.layout.node(0, y as isize);
-        let end = start + self.layout.nx;
-        let plane = self.layout.plane;
+        let end = start + self.layout.nx();
+        let plane = self.layout.plane();
         let mut n = start;
         let mut ok = true;
         if NT {
@@ -405,7 +405,7 @@ impl<T: Real> Kernel<T> {
     unsafe fn row_by_node<C: Collide<T>, const FORCED: bool>(&self, op: &C, y: usize) -> bool {
         let start = self.layout.node(0, y as isize);
         let mut ok = true;
-        for n in start..start + self.layout.nx {
+        for n in start..start + self.layout.nx() {
             ok &= self.node::<C, FORCED>(op, n);
         }
         ok
@@ -420,7 +420,7 @@ impl<T: Real> Kernel<T> {
             *fi = *src.offset(n as isize + self.offsets[i]);
         }
         let (rho, ux, uy) = op.collide::<FORCED>(&mut f, self.fx, self.fy);
-        let plane = self.layout.plane;
+        let plane = self.layout.plane();
         for (i, fi) in f.iter().enumerate() {
             *self.dst.0.add(i * plane + n) = *fi;
         }
@@ -465,8 +465,8 @@ mod tests {
     /// A field with some structure, so that every lane of a block differs.
     fn field<T: Real>(layout: &Layout) -> Vec<T> {
         let mut f = vec![T::ZERO; layout.len()];
-        for y in -1..=layout.ny as isize {
-            for x in -1..=layout.nx as isize {
+        for y in -1..=layout.ny() as isize {
+            for x in -1..=layout.nx() as isize {
                 let r = 1.0 + 0.01 * ((x * 7 + y * 3).rem_euclid(11)) as f64;
                 let feq = equilibrium::<f64>(r, 0.02 * ((x % 5) as f64 - 2.0) / 2.0, -0.01 + 0.003 * (y % 4) as f64);
                 let n = layout.node(x, y);

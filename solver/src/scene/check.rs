@@ -45,6 +45,26 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     positive("lattice.dx", s.lattice.dx)?;
     positive("lattice.dt", s.lattice.dt)?;
     positive("duration", s.duration)?;
+    // Huge or tiny spacings overflow the domain size or the unit conversions; the DEM walls,
+    // outlets and periods are built from nx Δx and every velocity from Δt/Δx.
+    let (lx, ly) = (nx as f64 * s.lattice.dx, ny as f64 * s.lattice.dx);
+    if !(lx.is_finite() && ly.is_finite()) {
+        return Err(SceneError::new(
+            "lattice.dx",
+            format!("gives a domain of {lx} × {ly} m; nodes × dx must be finite (got dx = {:e} m)", s.lattice.dx),
+        ));
+    }
+    let lattice_speed = s.lattice.dx / s.lattice.dt;
+    let inverse_speed = s.lattice.dt / s.lattice.dx;
+    if !(lattice_speed.is_finite() && inverse_speed.is_finite() && lattice_speed > 0.0 && inverse_speed > 0.0) {
+        return Err(SceneError::new(
+            "lattice.dt",
+            format!(
+                "gives a lattice speed Δx/Δt = {lattice_speed:e} m/s, which must be finite and non-zero both ways (Δx = {:e} m, Δt = {:e} s)",
+                s.lattice.dx, s.lattice.dt
+            ),
+        ));
+    }
     positive("fluid.density", s.fluid.density)?;
     let units = s.units();
     let tau = match (s.fluid.viscosity, s.fluid.tau) {
@@ -85,6 +105,13 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     if let Some(g) = s.body_force {
         finite2("body_force", g)?;
+        let lattice = [units.acceleration_to_lattice(g[0]), units.acceleration_to_lattice(g[1])];
+        if !(lattice[0].is_finite() && lattice[1].is_finite()) {
+            return Err(SceneError::new(
+                "body_force",
+                format!("is {lattice:?} in lattice units (a Δt²/Δx); it must be finite (got {g:?} m/s²)"),
+            ));
+        }
     }
     finite2("initial_velocity", s.initial_velocity)?;
     finite2("gravity", s.gravity)?;
@@ -149,7 +176,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     let u_lattice = units.velocity_to_lattice(u_max);
     let mach = u_lattice / CS2.sqrt();
-    if mach > MACH_LIMIT {
+    if mach.is_nan() || mach > MACH_LIMIT {
         return Err(SceneError::new(
             mach_field,
             format!("gives a lattice Mach number {mach:.3}; it must be ≤ {MACH_LIMIT} (reduce the velocity or Δt)"),
@@ -173,7 +200,6 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
 
     // Geometry.
-    let (lx, ly) = (nx as f64 * s.lattice.dx, ny as f64 * s.lattice.dx);
     let inside = |p: [f64; 2]| p[0] >= 0.0 && p[0] <= lx && p[1] >= 0.0 && p[1] <= ly;
     for (k, o) in s.obstacles.iter().enumerate() {
         let f = format!("obstacles[{k}]");
@@ -200,6 +226,13 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
                 finite2(&format!("{f}.max"), *max)?;
                 if !(min[0] < max[0] && min[1] < max[1]) {
                     return Err(SceneError::new(format!("{f}.max"), "must be above and right of `min`"));
+                }
+                let size = [max[0] - min[0], max[1] - min[1]];
+                if !(size[0].is_finite() && size[1].is_finite()) {
+                    return Err(SceneError::new(
+                        format!("{f}.max"),
+                        format!("gives a rectangle of {size:?} m; its width and height must be finite"),
+                    ));
                 }
             }
         }

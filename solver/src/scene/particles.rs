@@ -83,6 +83,15 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
         if !p.angular_velocity.is_finite() {
             return Err(SceneError::new(format!("{f}.angular_velocity"), "must be finite"));
         }
+        let mass = p.density * std::f64::consts::PI * p.radius * p.radius * dem.thickness;
+        if !(mass.is_finite() && (mass * p.radius * p.radius).is_finite()) {
+            return Err(SceneError::new(
+                format!("{f}.density"),
+                format!(
+                    "gives a disc mass ρ_s π r² thickness = {mass:e} kg (or its moment of inertia) that is not finite"
+                ),
+            ));
+        }
         if !inside(p.center) {
             return Err(SceneError::new(
                 format!("{f}.center"),

@@ -197,7 +197,7 @@ pub(crate) fn sim_error(e: SimulationError) -> CaseError {
 /// row 0 becomes fluid at rest, the top row is dropped.
 pub(crate) fn shift_window_up(sim: &mut Simulation<f64>) {
     let l = *sim.fluid.layout();
-    let (nx, ny) = (l.nx, l.ny);
+    let (nx, ny) = (l.nx(), l.ny());
     let mut old = Vec::with_capacity(nx * ny);
     for y in 0..ny {
         for x in 0..nx {
@@ -219,7 +219,7 @@ pub fn run_settling(setup: &SettlingSetup, progress: &(dyn Fn(f64, &str) + Sync)
     let scene = setup.scene();
     let checked = scene.check(&Default::default()).map_err(|e| CaseError::Other(e.to_string()))?;
     let mut sim = Simulation::<f64>::from_scene(&checked).map_err(sim_error)?;
-    let total = checked.derived.steps;
+    let total = checked.derived().steps;
     let every = ((setup.sample_every / setup.dt).round() as u64).max(1);
     let r = 0.5 * setup.diameter;
     let mut traj = Trajectory { nodes: setup.nodes[0] * setup.nodes[1], ..Default::default() };

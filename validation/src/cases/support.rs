@@ -63,7 +63,7 @@ pub fn run_to_steady<T: Real>(
 
 /// The x-velocity profile along y at column `x` (lattice units).
 pub fn profile_ux<T: Real>(fluid: &Fluid<T>, x: usize) -> Vec<f64> {
-    (0..fluid.layout().ny).map(|y| fluid.velocity(x, y)[0]).collect()
+    (0..fluid.layout().ny()).map(|y| fluid.velocity(x, y)[0]).collect()
 }
 
 #[cfg(test)]

@@ -51,8 +51,8 @@ impl<T: Real> Observer<T> for TimeSeries {
     fn observe(&mut self, sim: &Simulation<T>) {
         let l = *sim.fluid.layout();
         let mut max_speed: f64 = 0.0;
-        for y in 0..l.ny {
-            for x in 0..l.nx {
+        for y in 0..l.ny() {
+            for x in 0..l.nx() {
                 let u = sim.fluid.velocity(x, y);
                 max_speed = max_speed.max(u[0].hypot(u[1]));
             }
@@ -136,12 +136,12 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
             return Outcome::BadInput;
         }
     };
-    let d = &checked.derived;
+    let d = &checked.derived();
     eprintln!(
         "scene {}: {} × {} nodes, τ = {:.5}, ν = {:.4e} m²/s, Ma = {:.4}, Re = {:.4}, {} steps{}",
-        if checked.scene.name.is_empty() { scene_path.display().to_string() } else { checked.scene.name.clone() },
-        checked.scene.lattice.nodes[0],
-        checked.scene.lattice.nodes[1],
+        if checked.scene().name.is_empty() { scene_path.display().to_string() } else { checked.scene().name.clone() },
+        checked.scene().lattice.nodes[0],
+        checked.scene().lattice.nodes[1],
         d.tau,
         d.viscosity,
         d.mach,
@@ -149,14 +149,14 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
         d.steps,
         if d.dem_substeps > 1 { format!(", {} DEM sub-steps per step", d.dem_substeps) } else { String::new() }
     );
-    for w in &checked.warnings {
+    for w in checked.warnings() {
         eprintln!("warning: {w}");
     }
-    let every = (checked.scene.output.every / checked.scene.lattice.dt).round().max(1.0) as u64;
-    let probes = checked.scene.output.probes.clone();
+    let every = (checked.scene().output.every / checked.scene().lattice.dt).round().max(1.0) as u64;
+    let probes = checked.scene().output.probes.clone();
     let result = match sim {
-        AnySimulation::F32(s) => execute(s, every, probes, checked.scene.output.vtk, out, &checked),
-        AnySimulation::F64(s) => execute(s, every, probes, checked.scene.output.vtk, out, &checked),
+        AnySimulation::F32(s) => execute(s, every, probes, checked.scene().output.vtk, out, &checked),
+        AnySimulation::F64(s) => execute(s, every, probes, checked.scene().output.vtk, out, &checked),
     };
     match result {
         Ok(()) => Outcome::Success,
@@ -210,7 +210,7 @@ fn execute<T: Real>(
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     let l = *sim.fluid.layout();
-    let mlups = (l.nx * l.ny) as f64 * sim.fluid.steps() as f64 / seconds / 1e6;
+    let mlups = (l.nx() * l.ny()) as f64 * sim.fluid.steps() as f64 / seconds / 1e6;
     // The series up to the last good sample is worth keeping even after a divergence.
     write_atomic(&out.join("series.csv"), series.csv().as_bytes()).map_err(|e| e.to_string())?;
     let (status, failure) = match &outcome {
@@ -220,24 +220,24 @@ fn execute<T: Real>(
     };
     let diverged = (status == "diverged").then(|| failure.clone()).flatten();
     if vtk && failure.is_none() {
-        let mut rho = Vec::with_capacity(l.nx * l.ny);
-        let mut vel = Vec::with_capacity(l.nx * l.ny);
-        for y in 0..l.ny {
-            for x in 0..l.nx {
+        let mut rho = Vec::with_capacity(l.nx() * l.ny());
+        let mut vel = Vec::with_capacity(l.nx() * l.ny());
+        for y in 0..l.ny() {
+            for x in 0..l.nx() {
                 rho.push(sim.units.density_to_si(sim.fluid.density(x, y)));
                 let u = sim.fluid.velocity(x, y);
                 vel.push([sim.units.velocity_to_si(u[0]), sim.units.velocity_to_si(u[1])]);
             }
         }
-        let doc = crate::vtk::image_data(l.nx, l.ny, checked.scene.lattice.dx, &rho, &vel);
+        let doc = crate::vtk::image_data(l.nx(), l.ny(), checked.scene().lattice.dx, &rho, &vel);
         write_atomic(&out.join("fields.vti"), doc.as_bytes()).map_err(|e| e.to_string())?;
     }
     let summary = serde_json::json!({
         "status": status,
         "message": failure,
-        "scene": checked.scene.name,
-        "derived": checked.derived,
-        "warnings": checked.warnings,
+        "scene": checked.scene().name,
+        "derived": checked.derived(),
+        "warnings": checked.warnings(),
         "steps_run": sim.fluid.steps(),
         "simulated_seconds": sim.time(),
         "wall_seconds": seconds,

@@ -387,7 +387,7 @@ fn settling_typed<T: Real>(cfg: &Config) -> Result<Measurement, String> {
     scene.dem = Some(paper_dem(dt));
     let checked = scene.check(&Limits::default()).map_err(|e| e.to_string())?;
     let mut sim = Simulation::<T>::from_scene(&checked).map_err(|e| e.to_string())?;
-    let total = checked.derived.steps;
+    let total = checked.derived().steps;
     let mut vy = Vec::with_capacity(total as usize);
     let t0 = Instant::now();
     for _ in 0..total {
@@ -425,7 +425,7 @@ fn settling_typed<T: Real>(cfg: &Config) -> Result<Measurement, String> {
 /// fluid at rest, the top row is dropped, and the disc moves up one spacing with it.
 fn shift_window_up<T: Real>(sim: &mut solver::simulation::Simulation<T>) {
     let l = *sim.fluid.layout();
-    let (nx, ny) = (l.nx, l.ny);
+    let (nx, ny) = (l.nx(), l.ny());
     let mut old = Vec::with_capacity(nx * ny);
     for y in 0..ny {
         for x in 0..nx {

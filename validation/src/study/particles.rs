@@ -140,10 +140,10 @@ struct Run {
 
 fn run_scene(s: &Scene) -> Result<(Vec<String>, Run), String> {
     let checked = s.check(&Limits::default()).map_err(|e| e.to_string())?;
-    let warnings = checked.warnings.clone();
+    let warnings = checked.warnings().to_vec();
     let start = Instant::now();
     let mut sim = Simulation::<f64>::from_scene(&checked).map_err(|e| e.to_string())?;
-    let total = checked.derived.steps;
+    let total = checked.derived().steps;
     let mut run = Run { status: "stable".into(), y: Vec::new(), x: Vec::new(), vy: Vec::new(), steps: 0, seconds: 0.0 };
     while sim.fluid.steps() < total {
         if let Err(e) = sim.step() {

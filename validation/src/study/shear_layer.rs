@@ -75,8 +75,8 @@ pub fn run(op: &str, n: usize, tau: f64, u: f64, convective_times: f64) -> Outco
 fn kinetic_energy(fluid: &Fluid<f64>) -> f64 {
     let l = fluid.layout();
     let mut e = 0.0;
-    for y in 0..l.ny {
-        for x in 0..l.nx {
+    for y in 0..l.ny() {
+        for x in 0..l.nx() {
             let u = fluid.velocity(x, y);
             e += 0.5 * fluid.density(x, y) * (u[0] * u[0] + u[1] * u[1]);
         }
