@@ -1,6 +1,7 @@
-//! Bad input, tried wholesale: arbitrary JSON and arbitrary values in every field of valid
+//! Bad input at the text level, tried wholesale: arbitrary JSON and damaged text of the example
 //! scenes go through `Scene::from_json` and `Scene::check`; every outcome must be `Ok` or a
-//! clean `SceneError` (non-empty message), never a panic. Scenes that pass and are small are
+//! clean `SceneError` (non-empty message), never a panic. (Typed scenes with arbitrary values
+//! in every field are fuzzed by proptest in `scene_proptest.rs`.) Scenes that pass and are small are
 //! also assembled and stepped a few times: building a simulation from a checked scene must not
 //! panic either (a divergence or an unsupported option is an error value). Scenes asking for
 //! more than 1000 DEM sub-steps per fluid step are not stepped: scene validation accepts any
@@ -14,7 +15,7 @@ use solver::scene::{Limits, Scene};
 use solver::simulation::Simulation;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// Cases per generator (three generators).
+/// Cases per generator (two generators).
 const CASES: u64 = 5000;
 
 struct Rng(u64);
@@ -233,59 +234,6 @@ fn arbitrary(r: &mut Rng, depth: usize) -> Value {
     }
 }
 
-/// A random node of `v` (by a random walk), replaced, removed or given an extra key.
-fn mutate(r: &mut Rng, v: &mut Value) {
-    // Walk down immutably to choose a JSON pointer, then mutate through it.
-    let mut pointer = String::new();
-    let mut at: &Value = v;
-    for _ in 0..r.below(5) {
-        let next = match at {
-            Value::Object(m) if !m.is_empty() => {
-                let (k, child) = m.iter().nth(r.below(m.len())).expect("non-empty");
-                pointer.push('/');
-                pointer.push_str(&k.replace('~', "~0").replace('/', "~1"));
-                child
-            }
-            Value::Array(a) if !a.is_empty() => {
-                let i = r.below(a.len());
-                pointer.push_str(&format!("/{i}"));
-                &a[i]
-            }
-            _ => break,
-        };
-        at = next;
-    }
-    let Some(node) = v.pointer_mut(&pointer) else { return };
-    match r.below(6) {
-        0 => {
-            if let Value::Object(m) = node {
-                if let Some(k) = m.keys().nth(r.below(m.len().max(1))).cloned() {
-                    m.remove(&k);
-                }
-            }
-        }
-        1 => {
-            if let Value::Object(m) = node {
-                m.insert(r.pick(KEYS).to_string(), arbitrary(r, 2));
-            }
-        }
-        2 => *node = number(r),
-        3 => *node = json!(*r.pick(STRINGS)),
-        4 => {
-            if let Value::Array(a) = node {
-                if r.chance(0.5) {
-                    a.push(number(r));
-                } else {
-                    a.pop();
-                }
-            } else {
-                *node = arbitrary(r, 2);
-            }
-        }
-        _ => *node = arbitrary(r, 3),
-    }
-}
-
 /// Text-level damage: truncation, a swapped byte, a number no f64 holds.
 fn damage(r: &mut Rng, text: &str) -> String {
     let mut t = text.to_string();
@@ -354,22 +302,6 @@ fn arbitrary_json_is_refused_cleanly() {
         exercise(seed, &text, &mut stats);
     }
     assert_eq!(stats.iter().sum::<usize>() as u64, CASES);
-}
-
-#[test]
-fn mutated_scenes_are_accepted_or_refused_cleanly() {
-    let bases = bases();
-    let mut stats = [0; 3];
-    for seed in 0..CASES {
-        let mut r = Rng::new(1_000_000 + seed);
-        let mut v = r.pick(&bases).clone();
-        for _ in 0..1 + r.below(3) {
-            mutate(&mut r, &mut v);
-        }
-        exercise(seed, &v.to_string(), &mut stats);
-    }
-    // The mutations reach every stage: parse errors, check errors and accepted scenes.
-    assert!(stats.iter().all(|&n| n > 0), "parse/check/accepted counts {stats:?}");
 }
 
 #[test]

@@ -2,6 +2,9 @@
 
 use super::*;
 
+/// Largest relaxation time accepted.
+const MAX_TAU: f64 = 1000.0;
+
 pub(super) fn positive(field: &str, v: f64) -> Result<(), SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -85,6 +88,15 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
             tau
         }
     };
+    // τ far beyond the warning below is not a regime anything was measured in, and its
+    // relaxation rate 1/τ vanishes in f32 (τ = 1e308 became ∞ there and a disc's force NaN).
+    if tau > MAX_TAU {
+        let field = if s.fluid.tau.is_some() { "fluid.tau" } else { "fluid.viscosity" };
+        return Err(SceneError::new(
+            field,
+            format!("gives τ = {tau:e}; at most {MAX_TAU} is allowed (bounce-back walls already lose accuracy above τ = 5: raise Δt/Δx² or lower the viscosity)"),
+        ));
+    }
     if tau < 0.5 + 1e-4 {
         warnings.push(format!("τ = {tau:.6} is within 1e-4 of ½: expect instability unless velocities are tiny"));
     }

@@ -84,12 +84,11 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
             return Err(SceneError::new(format!("{f}.angular_velocity"), "must be finite"));
         }
         let mass = p.density * std::f64::consts::PI * p.radius * p.radius * dem.thickness;
-        if !(mass.is_finite() && (mass * p.radius * p.radius).is_finite()) {
+        // Over- or underflow: a zero mass makes every acceleration F/m infinite.
+        if !(mass.is_normal() && (mass * p.radius * p.radius).is_normal()) {
             return Err(SceneError::new(
                 format!("{f}.density"),
-                format!(
-                    "gives a disc mass ρ_s π r² thickness = {mass:e} kg (or its moment of inertia) that is not finite"
-                ),
+                format!("gives a disc mass ρ_s π r² thickness = {mass:e} kg (or a moment of inertia) that is not a finite number > 0 (radius {} m, dem.thickness {} m)", p.radius, dem.thickness),
             ));
         }
         if !inside(p.center) {
