@@ -12,8 +12,10 @@ use crate::units::{tau_from_viscosity, viscosity_from_tau, UnitSystem};
 use serde::{Deserialize, Serialize};
 
 mod check;
+mod json;
 mod particles;
 use check::{check, finite2, non_negative, positive};
+pub use json::MAX_SCENE_BYTES;
 
 /// Lattice Mach number above which a scene is refused.
 pub const MACH_LIMIT: f64 = 0.3;
@@ -384,32 +386,65 @@ pub struct Derived {
     pub dem_substeps: usize,
     /// Bytes the two population buffers need.
     pub memory_bytes: f64,
+    /// Estimated wall time of the run (s), at [`ESTIMATE_NODE_UPDATES_PER_SECOND`] and
+    /// [`ESTIMATE_DISC_UPDATES_PER_SECOND`].
+    pub wall_seconds_estimate: f64,
 }
 
-/// A scene that passed every check, with its derived numbers and any warnings.
+/// A scene that passed every check, with its derived numbers and any warnings. Only
+/// [`Scene::check`] makes one (the fields are private), so a simulation built from it never
+/// meets a value the checker did not accept.
 #[derive(Clone, Debug)]
 pub struct CheckedScene {
-    pub scene: Scene,
-    pub derived: Derived,
-    pub warnings: Vec<String>,
+    scene: Scene,
+    derived: Derived,
+    warnings: Vec<String>,
 }
 
 impl CheckedScene {
+    /// The scene as checked.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The numbers derived from it.
+    pub fn derived(&self) -> &Derived {
+        &self.derived
+    }
+
+    /// What the user should hear before the run.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
     pub fn units(&self) -> UnitSystem {
         self.scene.units()
     }
 }
+
+/// Lattice-node updates per second assumed by the wall-time estimate: a tenth of the fluid
+/// step's measured 200 MLUPS (BGK, f64, 2048², 2 threads, `lbdem bench`), because small
+/// lattices, boundary links, PSM coupling and observers run well below the kernel's peak.
+pub const ESTIMATE_NODE_UPDATES_PER_SECOND: f64 = 2e7;
+/// Disc updates per second (one DEM sub-step of one disc, contacts included) assumed by the
+/// wall-time estimate.
+pub const ESTIMATE_DISC_UPDATES_PER_SECOND: f64 = 1e7;
+/// Estimated wall time (s) above which a scene is run with a warning.
+pub const WALL_TIME_WARNING: f64 = 3600.0;
 
 /// Limits of the machine a scene must fit.
 #[derive(Clone, Copy, Debug)]
 pub struct Limits {
     /// Memory the run may use (bytes).
     pub memory_bytes: f64,
+    /// Longest estimated wall time (s) a scene may ask for (see
+    /// [`ESTIMATE_NODE_UPDATES_PER_SECOND`]); a week by default.
+    pub wall_seconds: f64,
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Self { memory_bytes: 16.0 * (1u64 << 30) as f64 }
+        Self { memory_bytes: 16.0 * (1u64 << 30) as f64, wall_seconds: 7.0 * 86_400.0 }
     }
 }
 
@@ -436,8 +471,10 @@ const TOP_LEVEL: &[&str] = &[
 
 impl Scene {
     /// Parses a scene. Malformed JSON is reported with line and column; a value of the wrong
-    /// type or an unknown field with the section it is in.
+    /// type or an unknown field with the section it is in; a key given twice with its path; a
+    /// text over [`MAX_SCENE_BYTES`] is refused unread.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
+        json::refuse_oversized_or_duplicated(text)?;
         let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
             SceneError::new("", format!("the scene is not valid JSON at line {} column {}: {e}", e.line(), e.column()))
         })?;

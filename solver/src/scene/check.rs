@@ -2,6 +2,9 @@
 
 use super::*;
 
+/// Largest relaxation time accepted.
+const MAX_TAU: f64 = 1000.0;
+
 pub(super) fn positive(field: &str, v: f64) -> Result<(), SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -45,6 +48,26 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     positive("lattice.dx", s.lattice.dx)?;
     positive("lattice.dt", s.lattice.dt)?;
     positive("duration", s.duration)?;
+    // Huge or tiny spacings overflow the domain size or the unit conversions; the DEM walls,
+    // outlets and periods are built from nx Δx and every velocity from Δt/Δx.
+    let (lx, ly) = (nx as f64 * s.lattice.dx, ny as f64 * s.lattice.dx);
+    if !(lx.is_finite() && ly.is_finite()) {
+        return Err(SceneError::new(
+            "lattice.dx",
+            format!("gives a domain of {lx} × {ly} m; nodes × dx must be finite (got dx = {:e} m)", s.lattice.dx),
+        ));
+    }
+    let lattice_speed = s.lattice.dx / s.lattice.dt;
+    let inverse_speed = s.lattice.dt / s.lattice.dx;
+    if !(lattice_speed.is_finite() && inverse_speed.is_finite() && lattice_speed > 0.0 && inverse_speed > 0.0) {
+        return Err(SceneError::new(
+            "lattice.dt",
+            format!(
+                "gives a lattice speed Δx/Δt = {lattice_speed:e} m/s, which must be finite and non-zero both ways (Δx = {:e} m, Δt = {:e} s)",
+                s.lattice.dx, s.lattice.dt
+            ),
+        ));
+    }
     positive("fluid.density", s.fluid.density)?;
     let units = s.units();
     let tau = match (s.fluid.viscosity, s.fluid.tau) {
@@ -65,6 +88,15 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
             tau
         }
     };
+    // τ far beyond the warning below is not a regime anything was measured in, and its
+    // relaxation rate 1/τ vanishes in f32 (τ = 1e308 became ∞ there and a disc's force NaN).
+    if tau > MAX_TAU {
+        let field = if s.fluid.tau.is_some() { "fluid.tau" } else { "fluid.viscosity" };
+        return Err(SceneError::new(
+            field,
+            format!("gives τ = {tau:e}; at most {MAX_TAU} is allowed (bounce-back walls already lose accuracy above τ = 5: raise Δt/Δx² or lower the viscosity)"),
+        ));
+    }
     if tau < 0.5 + 1e-4 {
         warnings.push(format!("τ = {tau:.6} is within 1e-4 of ½: expect instability unless velocities are tiny"));
     }
@@ -85,6 +117,13 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     if let Some(g) = s.body_force {
         finite2("body_force", g)?;
+        let lattice = [units.acceleration_to_lattice(g[0]), units.acceleration_to_lattice(g[1])];
+        if !(lattice[0].is_finite() && lattice[1].is_finite()) {
+            return Err(SceneError::new(
+                "body_force",
+                format!("is {lattice:?} in lattice units (a Δt²/Δx); it must be finite (got {g:?} m/s²)"),
+            ));
+        }
     }
     if let Some(p) = &s.body_force_profile {
         if s.body_force.is_none() {
@@ -181,7 +220,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     let u_lattice = units.velocity_to_lattice(u_max);
     let mach = u_lattice / CS2.sqrt();
-    if mach > MACH_LIMIT {
+    if mach.is_nan() || mach > MACH_LIMIT {
         return Err(SceneError::new(
             mach_field,
             format!("gives a lattice Mach number {mach:.3}; it must be ≤ {MACH_LIMIT} (reduce the velocity or Δt)"),
@@ -205,7 +244,6 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
 
     // Geometry.
-    let (lx, ly) = (nx as f64 * s.lattice.dx, ny as f64 * s.lattice.dx);
     let inside = |p: [f64; 2]| p[0] >= 0.0 && p[0] <= lx && p[1] >= 0.0 && p[1] <= ly;
     for (k, o) in s.obstacles.iter().enumerate() {
         let f = format!("obstacles[{k}]");
@@ -232,6 +270,13 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
                 finite2(&format!("{f}.max"), *max)?;
                 if !(min[0] < max[0] && min[1] < max[1]) {
                     return Err(SceneError::new(format!("{f}.max"), "must be above and right of `min`"));
+                }
+                let size = [max[0] - min[0], max[1] - min[1]];
+                if !(size[0].is_finite() && size[1].is_finite()) {
+                    return Err(SceneError::new(
+                        format!("{f}.max"),
+                        format!("gives a rectangle of {size:?} m; its width and height must be finite"),
+                    ));
                 }
             }
         }
@@ -277,6 +322,27 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         ));
     }
     let steps = steps as u64;
+    let node_updates = (nx * ny) as f64 * steps as f64;
+    let disc_updates = s.particles.len() as f64 * dem_substeps as f64 * steps as f64;
+    let wall_seconds_estimate =
+        node_updates / ESTIMATE_NODE_UPDATES_PER_SECOND + disc_updates / ESTIMATE_DISC_UPDATES_PER_SECOND;
+    let hours = wall_seconds_estimate / 3600.0;
+    if wall_seconds_estimate > limits.wall_seconds {
+        return Err(SceneError::new(
+            "duration",
+            format!(
+                "gives {steps} fluid steps of {nx} × {ny} nodes{}: an estimated {hours:.1} h of wall time (at {:e} node updates/s), more than the {:.1} h allowed; shorten the duration or coarsen the lattice",
+                if s.particles.is_empty() { String::new() } else { format!(" and {} discs × {dem_substeps} DEM sub-steps", s.particles.len()) },
+                ESTIMATE_NODE_UPDATES_PER_SECOND,
+                limits.wall_seconds / 3600.0
+            ),
+        ));
+    }
+    if wall_seconds_estimate > WALL_TIME_WARNING {
+        warnings.push(format!(
+            "estimated wall time {hours:.1} h ({steps} steps of {nx} × {ny} nodes at {ESTIMATE_NODE_UPDATES_PER_SECOND:e} node updates/s)"
+        ));
+    }
     let nu_lattice = viscosity_from_tau(tau);
     let length = s.length_scale.unwrap_or(ly);
     let viscosity = units.viscosity_to_si(nu_lattice);
@@ -291,6 +357,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         steps,
         dem_substeps,
         memory_bytes,
+        wall_seconds_estimate,
     };
     Ok(CheckedScene { scene: s.clone(), derived, warnings })
 }

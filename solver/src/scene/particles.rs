@@ -83,6 +83,14 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
         if !p.angular_velocity.is_finite() {
             return Err(SceneError::new(format!("{f}.angular_velocity"), "must be finite"));
         }
+        let mass = p.density * std::f64::consts::PI * p.radius * p.radius * dem.thickness;
+        // Over- or underflow: a zero mass makes every acceleration F/m infinite.
+        if !(mass.is_normal() && (mass * p.radius * p.radius).is_normal()) {
+            return Err(SceneError::new(
+                format!("{f}.density"),
+                format!("gives a disc mass ρ_s π r² thickness = {mass:e} kg (or a moment of inertia) that is not a finite number > 0 (radius {} m, dem.thickness {} m)", p.radius, dem.thickness),
+            ));
+        }
         if !inside(p.center) {
             return Err(SceneError::new(
                 format!("{f}.center"),

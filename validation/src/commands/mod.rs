@@ -1,6 +1,7 @@
 //! The `lbdem` subcommands. Each returns an [`ExitCode`]-ready outcome; only these print.
 
 pub mod check;
+pub mod panic_guard;
 pub mod run;
 pub mod validate;
 
