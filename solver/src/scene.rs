@@ -29,6 +29,8 @@ pub const STABLE_GRID_REYNOLDS: [(&str, f64); 3] = [("bgk", 110.0), ("trt", 12.0
 /// Below this many cells per radius a settling disc's terminal velocity was more than 10 % off
 /// Faxén's in the stability study (12.5 % at 3 cells, 28 % at 2; 7 % at 4).
 pub const ACCURATE_RADIUS_CELLS: f64 = 4.0;
+/// The smallest disc radius (lattice spacings) the momentum-exchange coupling accepts.
+pub const ME_MIN_RADIUS_CELLS: f64 = 2.0;
 
 /// Most DEM sub-steps per fluid step. Beyond this the DEM, not the fluid, sets the cost of a
 /// step (10⁴ sub-steps of one disc take longer than a 256² fluid step), and a value far above
@@ -284,14 +286,49 @@ pub enum SolidCollision {
     Sc3,
 }
 
-/// Coupling options.
+/// How moving discs and the fluid act on each other.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CouplingMethod {
+    /// Noble–Torczynski partially saturated cells (the implemented paper's method).
+    #[default]
+    Psm,
+    /// Interpolated bounce-back on the disc surfaces with a moving-wall term and the
+    /// Galilean-invariant momentum-exchange force (Wen et al. 2014).
+    MomentumExchange,
+}
+
+/// The Bouzidi–Firdaouss–Lallemand interpolation of the momentum-exchange coupling.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BounceBackInterpolation {
+    /// Two-point (linear) BFL.
+    #[default]
+    Linear,
+    /// Three-point (quadratic) BFL.
+    Quadratic,
+}
+
+/// Coupling options. `weighting` and `solid_collision` are PSM's; `interpolation` is the
+/// momentum exchange's (refused with PSM).
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CouplingSpec {
     #[serde(default)]
+    pub method: CouplingMethod,
+    #[serde(default)]
     pub weighting: Weighting,
     #[serde(default)]
     pub solid_collision: SolidCollision,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interpolation: Option<BounceBackInterpolation>,
+}
+
+impl CouplingSpec {
+    /// The momentum-exchange coupling with `interpolation`.
+    pub fn momentum_exchange(interpolation: BounceBackInterpolation) -> Self {
+        Self { method: CouplingMethod::MomentumExchange, interpolation: Some(interpolation), ..Self::default() }
+    }
 }
 
 /// What `lbdem run` records.

@@ -2,12 +2,16 @@
 //! term without a body force, no solid mask without obstacles), then stepped with observers.
 
 use crate::coupling::{CoupledDiscs, CouplingError, PsmParams};
+use crate::fluid::curved::Interpolation;
 use crate::fluid::{Bgk, CollisionOperator, Divergence, Fluid, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile};
 use crate::particles::{
     ContactParams, DemError, DemParams, DemSystem, Disc, Obstacle, Outlet, Periodicity, Removal, Side, Vector, Wall,
 };
 use crate::real::Real;
-use crate::scene::{BoundarySpec, CheckedScene, CollisionSpec, Derived, ObstacleSpec, Precision, WallTreatment};
+use crate::scene::{
+    BounceBackInterpolation, BoundarySpec, CheckedScene, CollisionSpec, CouplingMethod, Derived, ObstacleSpec,
+    Precision, WallTreatment,
+};
 use crate::units::UnitSystem;
 
 /// Why a simulation stopped or could not be built.
@@ -347,5 +351,12 @@ fn assemble_particles(
         .with_outlets(outlets);
     let psm = PsmParams { weighting: s.coupling.weighting, solid_collision: s.coupling.solid_collision };
     let periodic = [sides.west == SideCondition::Periodic, sides.south == SideCondition::Periodic];
-    Ok(CoupledDiscs::new(system, psm, periodic, units, t, checked.derived.dem_substeps, solid))
+    let coupled = CoupledDiscs::new(system, psm, periodic, units, t, checked.derived.dem_substeps, solid);
+    Ok(match s.coupling.method {
+        CouplingMethod::Psm => coupled,
+        CouplingMethod::MomentumExchange => coupled.with_momentum_exchange(match s.coupling.interpolation {
+            Some(BounceBackInterpolation::Quadratic) => Interpolation::Quadratic,
+            _ => Interpolation::Linear,
+        }),
+    })
 }

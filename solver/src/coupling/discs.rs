@@ -22,7 +22,9 @@
 //! the implemented paper's Eq. 12 no internal-fluid correction is made: in transients a disc behaves
 //! as if its mass were m + ρ_f V; terminal states are unaffected.
 
+use super::moving_bounce_back::MovingBounceBack;
 use super::psm::{PartiallySaturatedCells, PsmParams, SolidDisc};
+use crate::fluid::curved::Interpolation;
 use crate::fluid::{Divergence, Fluid};
 use crate::particles::{DemError, DemSystem, ExternalLoad, StepStats, Vector};
 use crate::real::Real;
@@ -46,14 +48,19 @@ impl std::fmt::Display for CouplingError {
 
 impl std::error::Error for CouplingError {}
 
-/// A DEM system of discs moving in a fluid through PSM.
+/// A DEM system of discs moving in a fluid through PSM, or through momentum exchange on
+/// interpolated bounce-back links ([`MovingBounceBack`], see
+/// [`with_momentum_exchange`](Self::with_momentum_exchange)).
 #[derive(Clone, Debug)]
 pub struct CoupledDiscs {
     dem: DemSystem,
     psm: PartiallySaturatedCells,
+    exchange: Option<MovingBounceBack>,
     units: UnitSystem,
     thickness: f64,
     substeps: usize,
+    periodic: [bool; 2],
+    excluded: Option<Vec<bool>>,
     solids: Vec<SolidDisc>,
     loads: Vec<ExternalLoad>,
     stats: StepStats,
@@ -75,7 +82,10 @@ impl CoupledDiscs {
         let n = dem.discs().len();
         let mut coupled = Self {
             dem,
-            psm: PartiallySaturatedCells::new(params, periodic).with_excluded(excluded),
+            psm: PartiallySaturatedCells::new(params, periodic).with_excluded(excluded.clone()),
+            exchange: None,
+            periodic,
+            excluded,
             units,
             thickness,
             substeps: substeps.max(1),
@@ -85,6 +95,13 @@ impl CoupledDiscs {
         };
         coupled.sync_solids();
         coupled
+    }
+
+    /// Couples through momentum exchange with BFL `interpolation` instead of PSM (the PSM
+    /// overlay then stays with an empty map and no loads).
+    pub fn with_momentum_exchange(mut self, interpolation: Interpolation) -> Self {
+        self.exchange = Some(MovingBounceBack::new(interpolation, self.periodic).with_excluded(self.excluded.clone()));
+        self
     }
 
     /// The discs in lattice units, from the DEM state; a removed disc gets radius 0 (it covers
@@ -100,29 +117,49 @@ impl CoupledDiscs {
         }));
     }
 
-    /// One coupled cycle: fluid step with PSM, hydrodynamic loads, DEM sub-steps.
+    /// One coupled cycle: fluid step with PSM (or momentum exchange), hydrodynamic loads, DEM
+    /// sub-steps.
     pub fn step<T: Real>(&mut self, fluid: &mut Fluid<T>) -> Result<(), CouplingError> {
         self.sync_solids();
-        self.psm.update_map(&self.solids, fluid.layout());
-        let force = fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
-        let (psm, solids) = (&mut self.psm, &self.solids);
-        fluid
-            .step_with(|src, dst, layout, op| psm.collide(solids, src, dst, layout, op, force))
-            .map_err(CouplingError::Fluid)?;
+        let solids = &self.solids;
+        if let Some(me) = &mut self.exchange {
+            let (src, layout) = fluid.populations_mut();
+            let layout = *layout;
+            me.prepare(solids, src, &layout);
+            let me = &*me;
+            fluid
+                .step_with(|_, dst, layout, _| me.reset_interior(solids, dst, layout))
+                .map_err(CouplingError::Fluid)?;
+        } else {
+            self.psm.update_map(solids, fluid.layout());
+            let force = fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
+            let psm = &mut self.psm;
+            fluid
+                .step_with(|src, dst, layout, op| psm.collide(solids, src, dst, layout, op, force))
+                .map_err(CouplingError::Fluid)?;
+        }
         let (u, t) = (self.units, self.thickness);
         // The body force a stands for a driving pressure gradient −∇p₀ = ρ_f a, which a disc feels as
         // −V∇p₀ = ρ_f V a (the undisturbed-flow term of Maxey & Riley, Phys. Fluids 26 (1983) 883).
         // Guo forcing skips the solid share B of covered cells, so that share, Σ B ρ_f a ≈ ρ_f V a,
         // goes to the disc; with it a hydrostatic gradient the body force builds in a closed box
         // (PSM load −Σ B ρ_f a) cancels exactly, and gravity's buoyancy stays the DEM's alone.
+        // Momentum exchange resolves that gradient on the disc's surface (load ≈ −ρ_f π R² a), so
+        // its share is the disc's area π R².
         let body = fluid.force().unwrap_or([0.0, 0.0]);
-        let shares = self.psm.solid_shares();
-        for (k, ((load, h), d)) in self.loads.iter_mut().zip(self.psm.loads()).zip(self.dem.discs()).enumerate() {
+        let (raw, shares) = match &self.exchange {
+            Some(me) => (me.loads(), None),
+            None => (self.psm.loads(), Some(self.psm.solid_shares())),
+        };
+        for (k, ((load, h), d)) in self.loads.iter_mut().zip(raw).zip(self.dem.discs()).enumerate() {
             // A removed disc keeps the load of its last step in the fluid (the DEM ignores it).
             if d.is_removed() {
                 continue;
             }
-            let share = shares.get(k).copied().unwrap_or(0.0);
+            let share = match shares {
+                Some(s) => s.get(k).copied().unwrap_or(0.0),
+                None => std::f64::consts::PI * self.solids[k].radius * self.solids[k].radius,
+            };
             let (fx, fy) = (h.force[0] + share * body[0], h.force[1] + share * body[1]);
             *load = ExternalLoad::new(
                 Vector::new(u.force_to_si(fx) * t, u.force_to_si(fy) * t),
@@ -144,7 +181,21 @@ impl CoupledDiscs {
         &mut self.dem
     }
 
-    /// The PSM overlay (options, solid map of the last step, lattice loads).
+    /// The momentum-exchange coupling, when the discs use it (links, refill counts, loads).
+    pub fn momentum_exchange(&self) -> Option<&MovingBounceBack> {
+        self.exchange.as_ref()
+    }
+
+    /// The fluid and every disc were moved up one row together (a moving window): the
+    /// coupling's record of the last step's solid nodes follows.
+    pub fn shift_up_one_row(&mut self, nx: usize, ny: usize) {
+        if let Some(me) = &mut self.exchange {
+            me.shift_up(nx, ny);
+        }
+    }
+
+    /// The PSM overlay (options, solid map of the last step, lattice loads); with momentum
+    /// exchange its map is empty.
     pub fn psm(&self) -> &PartiallySaturatedCells {
         &self.psm
     }

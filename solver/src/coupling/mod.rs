@@ -8,6 +8,10 @@
 //!   collisions SC1 — Eq. 9 of the implemented paper, see reference-data/README.md —, SC2, SC3) and sums the hydrodynamic force
 //!   F = −Σ B Σ_i Ω_i^s e_i and torque T = Σ (x − X) × F_cell on each disc.
 //!
+//! - [`moving_bounce_back`] and [`refill`]: the alternative, second-order coupling —
+//!   interpolated bounce-back on the moving disc surfaces, the Galilean-invariant
+//!   momentum-exchange force (Wen et al. 2014) and refilling of uncovered nodes.
+//!
 //! Everything here is in lattice units (Δx = Δt = 1, ρ_f = 1) per unit depth; the simulation
 //! converts to SI with [`UnitSystem::force_to_si`](crate::units::UnitSystem::force_to_si) and
 //! [`torque_to_si`](crate::units::UnitSystem::torque_to_si), times the DEM thickness t.
@@ -36,12 +40,16 @@
 //! otherwise.
 
 pub mod discs;
+pub mod moving_bounce_back;
 pub mod psm;
+pub mod refill;
 pub mod solid_fraction;
 
 pub use discs::{CoupledDiscs, CouplingError};
+pub use moving_bounce_back::MovingBounceBack;
 pub use psm::{
     relaxation_time, weighting, CoveredCell, FixedDiscs, HydrodynamicLoad, PartiallySaturatedCells, PsmParams,
     SolidCollision, SolidDisc, SolidMap, Weighting,
 };
+pub use refill::RefillStats;
 pub use solid_fraction::{cell_fraction, disc_rectangle_area};

@@ -165,6 +165,13 @@ impl<T: Real> Fluid<T> {
         &self.src
     }
 
+    /// The post-collision populations the next step streams from, writable, with the layout:
+    /// for couplings that fill boundary links before a step (values a link rule fills here —
+    /// halo and obstacle nodes — are overwritten by the step).
+    pub fn populations_mut(&mut self) -> (&mut [T], &Layout) {
+        (&mut self.src, &self.layout)
+    }
+
     /// Populations at node (x, y), as stored (post-collision).
     pub fn node_populations(&self, x: usize, y: usize) -> [T; Q] {
         let n = self.layout.node(x as isize, y as isize);

@@ -2,8 +2,8 @@
 //! run does not model, refused with the field and the reason (nothing is run half-modelled).
 
 use super::{
-    finite2, non_negative, positive, BoundarySpec, ObstacleSpec, ParticleSpec, Scene, SceneError, SolidCollision,
-    ACCURATE_RADIUS_CELLS, MAX_DEM_SUBSTEPS,
+    finite2, non_negative, positive, BoundarySpec, CouplingMethod, ObstacleSpec, ParticleSpec, Scene, SceneError,
+    SolidCollision, ACCURATE_RADIUS_CELLS, MAX_DEM_SUBSTEPS, ME_MIN_RADIUS_CELLS,
 };
 use crate::particles::{Obstacle, Periodicity, Vector};
 
@@ -34,6 +34,7 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
     positive("dem.thickness", dem.thickness)?;
     non_negative("dem.global_damping", dem.global_damping)?;
     refuse_unmodelled(s, lx, ly)?;
+    check_coupling(s)?;
     let ratio = s.lattice.dt / dem.dt;
     let n = ratio.round();
     if n < 1.0 || (ratio - n).abs() > 1e-6 * ratio {
@@ -186,6 +187,43 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
         ));
     }
     Ok(n as usize)
+}
+
+/// Momentum exchange needs node centres inside every disc (a disc of radius < ½ Δx may cover
+/// none and feel no force); below [`ME_MIN_RADIUS_CELLS`] its boundary links are too few to
+/// make the interpolation meaningful. The PSM-only and exchange-only options are not mixed.
+fn check_coupling(s: &Scene) -> Result<(), SceneError> {
+    let c = &s.coupling;
+    match c.method {
+        CouplingMethod::Psm => {
+            if c.interpolation.is_some() {
+                return Err(SceneError::new(
+                    "coupling.interpolation",
+                    "applies to `method: \"momentum_exchange\"` only; PSM has no boundary links to interpolate (remove it or set the method)",
+                ));
+            }
+        }
+        CouplingMethod::MomentumExchange => {
+            if c.solid_collision == SolidCollision::Sc3 || c.weighting != Default::default() {
+                return Err(SceneError::new(
+                    "coupling.method",
+                    "momentum_exchange takes no PSM `weighting` or `solid_collision`; remove them or use `method: \"psm\"`",
+                ));
+            }
+            for (k, p) in s.particles.iter().enumerate() {
+                if p.radius < ME_MIN_RADIUS_CELLS * s.lattice.dx {
+                    return Err(SceneError::new(
+                        format!("particles[{k}].radius"),
+                        format!(
+                            "is {:.2} Δx: momentum exchange needs ≥ {ME_MIN_RADIUS_CELLS} cells per radius (a smaller disc covers a dozen node centres or fewer and its bounce-back surface is a few links); use PSM or refine",
+                            p.radius / s.lattice.dx
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Refuses, with particles, what the coupled run would get wrong silently.

@@ -120,7 +120,7 @@ fn scene(
             thickness: 1.0,
             global_damping: 0.0,
         }),
-        coupling: CouplingSpec { weighting: Default::default(), solid_collision: sc },
+        coupling: CouplingSpec { solid_collision: sc, ..Default::default() },
         gravity: [0.0, -gravity],
         velocity_scale: Some(u_scale),
         length_scale: None,
