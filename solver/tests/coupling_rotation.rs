@@ -102,8 +102,7 @@ fn a_free_disc_in_couette_flow_spins_at_half_the_shear_rate_with_both_couplings(
 #[test]
 fn the_checker_refuses_mixed_coupling_options() {
     let trt = CollisionSpec::Trt { magic: 3.0 / 16.0 };
-    let mut psm = CouplingSpec::default();
-    psm.interpolation = Some(BounceBackInterpolation::Quadratic);
+    let psm = CouplingSpec { interpolation: Some(BounceBackInterpolation::Quadratic), ..Default::default() };
     let e = couette_scene(120, psm, trt.clone()).check(&Default::default()).unwrap_err();
     assert_eq!(e.field, "coupling.interpolation");
     let mut me = CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear);

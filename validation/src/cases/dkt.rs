@@ -46,8 +46,8 @@ use crate::results::{CaseResult, Check, Series};
 use serde::Serialize;
 use solver::particles::Body;
 use solver::scene::{
-    BoundariesSpec, BoundarySpec, CollisionSpec, CouplingSpec, FluidSpec, LatticeSpec, OutputSpec, ParticleSpec,
-    Precision, Scene,
+    BounceBackInterpolation, BoundariesSpec, BoundarySpec, CollisionSpec, CouplingSpec, FluidSpec, LatticeSpec,
+    OutputSpec, ParticleSpec, Precision, Scene,
 };
 use solver::simulation::Simulation;
 use std::collections::BTreeMap;
@@ -55,8 +55,10 @@ use std::time::Instant;
 
 mod cost;
 mod report;
+mod single;
 pub use cost::{coupling_cost, PartCost};
 use report::{aligned_note, draw_charts, write_section};
+pub use single::run_single;
 
 pub struct DktPaper;
 
@@ -91,6 +93,17 @@ fn viscosity() -> f64 {
 /// The scene: one of Table 3's discs at each centre, on the paper's lattice refined `refine`
 /// times (Δx/refine, Δt/refine²: diffusive scaling, τ kept).
 pub fn dkt_scene(centres: &[[f64; 2]], duration: f64, refine: usize) -> Scene {
+    dkt_scene_with(centres, duration, refine, CouplingSpec::default(), CollisionSpec::Bgk)
+}
+
+/// As [`dkt_scene`] with another coupling and collision operator (same τ).
+pub fn dkt_scene_with(
+    centres: &[[f64; 2]],
+    duration: f64,
+    refine: usize,
+    coupling: CouplingSpec,
+    collision: CollisionSpec,
+) -> Scene {
     let wall = || BoundarySpec::Wall;
     let (dx, dt) = (DX / refine as f64, DT / (refine * refine) as f64);
     Scene {
@@ -98,7 +111,7 @@ pub fn dkt_scene(centres: &[[f64; 2]], duration: f64, refine: usize) -> Scene {
         lattice: LatticeSpec { nodes: [(WIDTH / dx).round() as usize, (HEIGHT / dx).round() as usize], dx, dt },
         duration,
         fluid: FluidSpec { density: RHO_F, viscosity: None, tau: Some(TAU) },
-        collision: CollisionSpec::Bgk,
+        collision,
         precision: Precision::F64,
         body_force: None,
         initial_velocity: [0.0, 0.0],
@@ -116,7 +129,7 @@ pub fn dkt_scene(centres: &[[f64; 2]], duration: f64, refine: usize) -> Scene {
             })
             .collect(),
         dem: Some(paper_dem(DEM_DT.min(dt))),
-        coupling: CouplingSpec::default(),
+        coupling,
         gravity: [0.0, -G],
         velocity_scale: Some(0.35),
         length_scale: Some(DIAMETER),
@@ -155,7 +168,11 @@ pub fn run_pair(
     refine: usize,
     progress: &(dyn Fn(f64, &str) + Sync),
 ) -> Result<PairRun, CaseError> {
-    let scene = dkt_scene(&centres, duration, refine);
+    run_scene_pair(dkt_scene(&centres, duration, refine), progress)
+}
+
+/// Runs the pair of a DKT scene (from [`dkt_scene_with`]).
+pub fn run_scene_pair(scene: Scene, progress: &(dyn Fn(f64, &str) + Sync)) -> Result<PairRun, CaseError> {
     // Samples every 1 ms of simulated time.
     let record_every = (1e-3 / scene.lattice.dt).round().max(1.0) as u64;
     let checked = scene.check(&Default::default()).map_err(|e| CaseError::Other(e.to_string()))?;
@@ -282,40 +299,6 @@ pub fn analyse(run: &PairRun) -> Cycle {
     }
 }
 
-/// One disc alone in the same channel, released on the centreline, as a settling trajectory.
-pub fn run_single(duration: f64, progress: &(dyn Fn(f64, &str) + Sync)) -> Result<Trajectory, CaseError> {
-    let scene = dkt_scene(&[[0.5 * WIDTH, LOWER_Y]], duration, 1);
-    let checked = scene.check(&Default::default()).map_err(|e| CaseError::Other(e.to_string()))?;
-    let mut sim = Simulation::<f64>::from_scene(&checked).map_err(sim_error)?;
-    let total = checked.derived.steps;
-    let mut traj =
-        Trajectory { nodes: checked.scene.lattice.nodes[0] * checked.scene.lattice.nodes[1], ..Default::default() };
-    let start = Instant::now();
-    for n in 0..=total {
-        if n > 0 {
-            sim.step().map_err(sim_error)?;
-            if n % (total / 20).max(1) == 0 {
-                progress(n as f64 / total as f64, "single disc");
-            }
-        }
-        if n % 50 == 0 {
-            let p = sim.particles.as_ref().expect("one disc");
-            let d = &p.dem().discs()[0];
-            traj.t.push(sim.time());
-            traj.x.push(d.position.x);
-            traj.y.push(d.position.y);
-            traj.vx.push(d.velocity.x);
-            traj.vy.push(d.velocity.y);
-            traj.fx.push(p.hydrodynamic_loads()[0].force.x);
-            traj.fy.push(p.hydrodynamic_loads()[0].force.y);
-        }
-    }
-    traj.settling_len = traj.t.len();
-    traj.steps = total;
-    traj.seconds = start.elapsed().as_secs_f64();
-    Ok(traj)
-}
-
 #[derive(Clone, Debug, Serialize)]
 struct Sensitivity {
     cells_per_diameter: usize,
@@ -421,6 +404,50 @@ impl Case for DktPaper {
             series.insert(format!("force_y_N_m_{who}"), f);
         }
 
+        // The same pair by momentum exchange (linear BFL) with TRT Λ = 3/16.
+        let me_scene = dkt_scene_with(
+            &pair_centres(SEPARATION, OFFSET),
+            duration,
+            1,
+            CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear),
+            CollisionSpec::Trt { magic: 3.0 / 16.0 },
+        );
+        // Not in the quick variant (`cargo test` time): `settling-paper --quick` tests the coupling.
+        let me_pair = if quick {
+            PairRun { min_gap: f64::NAN, min_gap_time: f64::NAN, ..Default::default() }
+        } else {
+            run_scene_pair(me_scene, &|f, m| (ctx.progress)(0.6 * f, m))?
+        };
+        tp.add(me_pair.nodes, me_pair.steps, me_pair.seconds);
+        let me_cycle = analyse(&me_pair);
+        if !quick {
+            checks.push(Check::at_most(
+                format!("ME + TRT: DEM steps with disc–disc contact over {duration} s"),
+                me_pair.contact_steps as f64,
+                0.0,
+                "the paper, Sec. 4.2 and conclusion: no contact between the two particles occurred",
+            ));
+            checks.push(Check::at_least(
+                "ME + TRT: mean upward drag on the lower disc minus the upper over the drafting phase (N/m)",
+                me_cycle.drafting_drag_lower - me_cycle.drafting_drag_upper,
+                0.0,
+                "the paper, Sec. 4.2 and conclusion: the larger drag on the lower particle causes the drafting",
+            ));
+            {
+                checks.push(Check::at_least(
+                    "ME + TRT: exchanges of the leading disc within 5 s",
+                    me_cycle.exchanges as f64,
+                    2.0,
+                    "the paper, Sec. 4.2: the DKT cycle occurred twice (Fig. 9)",
+                ));
+            }
+        }
+        let mut me_gap = Series::new("t (s)", "gap, surface to surface (mm)");
+        for j in 0..me_pair.t.len() {
+            me_gap.push(me_pair.t[j], me_pair.gap[j] * 1e3);
+        }
+        series.insert("gap_mm_me_trt".to_string(), me_gap);
+
         // One disc alone, against the FEM terminal velocity.
         let single = run_single(if quick { 1.0 } else { 2.0 }, &|f, m| (ctx.progress)(0.6 + 0.1 * f, m))?;
         tp.add(single.nodes, single.steps, single.seconds);
@@ -495,7 +522,18 @@ impl Case for DktPaper {
         }
         let checks: Vec<Check> = checks.into_iter().map(finite_check).collect();
         draw_charts(ctx, &series, &cycle);
-        write_section(ctx, fidelity, &cycle, &pair, terminal.velocity, &fem, &table, &costs, main_mlups);
+        write_section(
+            ctx,
+            fidelity,
+            &cycle,
+            &pair,
+            terminal.velocity,
+            &fem,
+            &table,
+            &costs,
+            main_mlups,
+            (&me_cycle, &me_pair),
+        );
         let mut result = CaseResult {
             case: self.name().into(),
             passed: false,
@@ -525,6 +563,11 @@ impl Case for DktPaper {
                 "single_disc": {"terminal": terminal, "fem": fem.as_ref().map(|f| serde_json::to_value(f).unwrap_or_default()).unwrap_or_else(|e| serde_json::json!(e))},
                 "sensitivity": table,
                 "pair_run": {"steps": pair.steps, "seconds": pair.seconds, "mlups": main_mlups, "nodes": pair.nodes},
+                "momentum_exchange": {"coupling": "ME (linear BFL, Wen et al. 2014 force) + TRT Λ = 3/16", "first_cycle": me_cycle,
+                    "min_gap_over_run_m": me_pair.min_gap, "min_gap_over_run_time_s": me_pair.min_gap_time,
+                    "contact_fluid_steps": me_pair.contact_steps, "steps": me_pair.steps, "seconds": me_pair.seconds,
+                    "seconds_per_step": me_pair.seconds / me_pair.steps.max(1) as f64,
+                    "psm_seconds_per_step": pair.seconds / pair.steps.max(1) as f64},
                 "coupling_cost": costs,
             }),
             checks,

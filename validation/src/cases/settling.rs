@@ -45,8 +45,8 @@ use crate::report::LineChart;
 use crate::results::{CaseResult, Check, Series};
 use serde::Serialize;
 use solver::scene::{
-    BoundariesSpec, BoundarySpec, CollisionSpec, CouplingSpec, DemSpec, FluidSpec, LatticeSpec, OutputSpec,
-    ParticleSpec, Precision, Scene,
+    BounceBackInterpolation, BoundariesSpec, BoundarySpec, CollisionSpec, CouplingMethod, CouplingSpec, DemSpec,
+    FluidSpec, LatticeSpec, OutputSpec, ParticleSpec, Precision, Scene,
 };
 use solver::simulation::{Simulation, SimulationError};
 use std::collections::BTreeMap;
@@ -56,6 +56,7 @@ use std::time::Instant;
 mod channel4;
 mod fem;
 mod modes;
+mod paper;
 mod report;
 pub use channel4::*;
 pub use fem::*;
@@ -104,6 +105,8 @@ pub struct SettlingSetup {
     pub sample_every: f64,
     /// Expected velocity scale (m/s), for the scene's Mach check.
     pub velocity_scale: f64,
+    pub collision: CollisionSpec,
+    pub coupling: CouplingSpec,
 }
 
 impl SettlingSetup {
@@ -115,8 +118,23 @@ impl SettlingSetup {
         (self.tau - 0.5) / 3.0 * self.dx * self.dx / self.dt
     }
 
-    /// The scene: walls on all four sides, BGK, buoyancy-reduced gravity, DEM contact values
-    /// of the paper's Table 3.
+    /// The same run coupled by momentum exchange (linear BFL) with TRT, Λ = 3/16 (which puts
+    /// the halfway channel walls where they belong for any τ).
+    pub fn with_momentum_exchange(self) -> Self {
+        self.with_coupling(CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear), trt_magic())
+    }
+
+    /// The same run with another coupling and collision; the label says which.
+    pub fn with_coupling(mut self, coupling: CouplingSpec, collision: CollisionSpec) -> Self {
+        self.label = format!("{}, {}", self.label, coupling_label(&coupling, &collision));
+        self.coupling = coupling;
+        self.collision = collision;
+        self
+    }
+
+    /// The scene: walls on all four sides, the set-up's collision (the paper's BGK by default)
+    /// and coupling (PSM by default), buoyancy-reduced gravity, DEM contact values of the
+    /// paper's Table 3.
     pub fn scene(&self) -> Scene {
         let wall = || BoundarySpec::Wall;
         Scene {
@@ -124,7 +142,7 @@ impl SettlingSetup {
             lattice: LatticeSpec { nodes: self.nodes, dx: self.dx, dt: self.dt },
             duration: self.duration,
             fluid: FluidSpec { density: RHO_F, viscosity: None, tau: Some(self.tau) },
-            collision: CollisionSpec::Bgk,
+            collision: self.collision.clone(),
             precision: Precision::F64,
             body_force: None,
             initial_velocity: [0.0, 0.0],
@@ -139,13 +157,32 @@ impl SettlingSetup {
                 fixed: false,
             }],
             dem: Some(paper_dem(self.dem_dt)),
-            coupling: CouplingSpec::default(),
+            coupling: self.coupling.clone(),
             gravity: [0.0, -G],
             velocity_scale: Some(self.velocity_scale),
             length_scale: Some(self.diameter),
             output: OutputSpec { every: self.sample_every, probes: vec![], vtk: false },
         }
     }
+}
+
+/// TRT with Λ = 3/16.
+pub fn trt_magic() -> CollisionSpec {
+    CollisionSpec::Trt { magic: 3.0 / 16.0 }
+}
+
+/// "PSM + BGK", "ME + TRT", ... for labels and tables.
+pub fn coupling_label(coupling: &CouplingSpec, collision: &CollisionSpec) -> String {
+    let c = match coupling.method {
+        CouplingMethod::Psm => "PSM",
+        CouplingMethod::MomentumExchange => "ME",
+    };
+    let op = match collision {
+        CollisionSpec::Bgk => "BGK",
+        CollisionSpec::Trt { .. } => "TRT",
+        CollisionSpec::Mrt { .. } => "MRT",
+    };
+    format!("{c} + {op}")
 }
 
 /// DEM contact parameters of the paper's Table 3 (k_n = 2.5e6 N/m, k_t = 1.0e6 N/m, damping
@@ -211,6 +248,7 @@ pub(crate) fn shift_window_up(sim: &mut Simulation<f64>) {
         for d in p.dem_mut().discs_mut() {
             d.position.y += dx;
         }
+        p.shift_up_one_row(nx, ny);
     }
 }
 
@@ -375,152 +413,8 @@ pub fn paper_setup(tau: f64, refine: usize, duration: f64) -> SettlingSetup {
         window: None,
         sample_every: 0.01,
         velocity_scale: 0.08,
-    }
-}
-
-impl Case for SettlingPaper {
-    fn name(&self) -> &'static str {
-        "settling-paper"
-    }
-
-    fn description(&self) -> &'static str {
-        "the paper's settling disc (Tables 1–2): 18 mm channel, three τ, terminal velocity vs FEM, modes"
-    }
-
-    fn run(&self, fidelity: Fidelity, ctx: &RunContext) -> Result<CaseResult, CaseError> {
-        let mut tp = Throughput::new();
-        let d = DIAMETER;
-        let width = 0.018;
-        // Quick: the most viscous case only, until it is centred and terminal (2.5 s).
-        let (taus, duration): (Vec<usize>, f64) = match fidelity {
-            Fidelity::Quick => (vec![0], 2.5),
-            _ => (vec![0, 1, 2], 18.0),
-        };
-        let mut checks = Vec::new();
-        let mut series = BTreeMap::new();
-        let mut runs = Vec::new();
-        let mut overshoots = Vec::new();
-        let mut fem_lines = Vec::new();
-        let mut rows = Vec::new();
-        let setups: Vec<SettlingSetup> = taus.iter().map(|&k| paper_setup(PAPER_TAUS[k], 1, duration)).collect();
-        let trajs = run_all(&setups, &|f, m| (ctx.progress)(f, m), &mut tp)?;
-        let fines: Vec<Trajectory> = if fidelity == Fidelity::Full {
-            let fine: Vec<SettlingSetup> = taus.iter().map(|&k| paper_setup(PAPER_TAUS[k], 2, 6.0)).collect();
-            run_all(&fine, &|f, m| (ctx.progress)(f, m), &mut tp)?
-        } else {
-            Vec::new()
-        };
-        for (i, &k) in taus.iter().enumerate() {
-            let (tau, nu) = (PAPER_TAUS[k], PAPER_NUS[k]);
-            let setup = &setups[i];
-            let traj = &trajs[i];
-            let terminal = terminal_velocity(traj, 0.3);
-            let n = traj.settling_len;
-            let stats = classify(&traj.t[..n], &traj.x[..n], 0.5 * width, d);
-            let fem = fem_terminal("paper_single_disc", nu);
-            if let Ok(f) = &fem {
-                fem_lines.push((format!("τ = {tau}"), f.velocity));
-            }
-            let suffix = format!("tau_{tau}");
-            push_series(&mut series, traj, &suffix, setup.viscosity(), d);
-            checks.push(fem_check(
-                format!("τ = {tau}: terminal velocity (m/s) against FEM"),
-                terminal.velocity,
-                &fem,
-                0.05,
-                "5 % of the offline FEM at the paper's resolution (waLBerla's PSM tests accept 10 %: reference-data/published/walberla_psm_tolerances.json)",
-            ));
-            checks.push(Check::at_most(
-                format!("τ = {tau}: |final lateral offset| / D"),
-                stats.final_offset.abs() / d,
-                0.05,
-                "the paper (Sec. 3.3) and Feng et al. (1994): the disc settles on the centreline",
-            ));
-            overshoots.push(stats.overshoot / d);
-            rows.push(Row {
-                label: format!("τ = {tau}"),
-                nu: setup.viscosity(),
-                terminal,
-                fem: fem.clone(),
-                stats,
-                landed: traj.landed,
-            });
-            runs.push(serde_json::json!({
-                "tau": tau, "nu_table_2": nu, "nu_lattice_derived": setup.viscosity(),
-                "setup": setup, "steps": traj.steps, "seconds": traj.seconds,
-                "landed_at_s": traj.landed, "settling_record_end_s": traj.t.get(n.saturating_sub(1)),
-                "terminal": terminal, "terminal_reynolds": terminal.velocity * d / setup.viscosity(),
-                "mode": stats.mode.name(), "mode_stats": stats,
-                "fem": fem.as_ref().map(|f| serde_json::to_value(f).unwrap_or_default()).unwrap_or_else(|e| serde_json::json!(e)),
-            }));
-            if let Some(traj) = fines.get(i) {
-                let fine = paper_setup(tau, 2, 6.0);
-                let t_fine = terminal_velocity(traj, 0.3);
-                checks.push(fem_check(
-                    format!("τ = {tau}, Δx/2: terminal velocity (m/s) against FEM"),
-                    t_fine.velocity,
-                    &fem,
-                    0.02,
-                    "2 % of the offline FEM at twice the paper's resolution",
-                ));
-                let n = traj.settling_len;
-                let stats = classify(&traj.t[..n], &traj.x[..n], 0.5 * width, d);
-                rows.push(Row {
-                    label: format!("τ = {tau}, Δx/2"),
-                    nu: fine.viscosity(),
-                    terminal: t_fine,
-                    fem: fem.clone(),
-                    stats,
-                    landed: traj.landed,
-                });
-                runs.push(serde_json::json!({"tau": tau, "refine": 2, "setup": fine, "steps": traj.steps, "terminal": t_fine}));
-            }
-        }
-        if overshoots.len() == 3 {
-            for (k, (a, b)) in [(1usize, (0usize, 1usize)), (2, (1, 2))] {
-                let _ = k;
-                checks.push(Check::at_least(
-                    format!("overshoot/D at τ = {} minus at τ = {}", PAPER_TAUS[b], PAPER_TAUS[a]),
-                    overshoots[b] - overshoots[a],
-                    0.0,
-                    "the paper, Sec. 3.3: decreasing τ (raising Re) increases the amplitude of the trajectories",
-                ));
-            }
-        }
-        let checks = checks.into_iter().map(finite_check).collect();
-        draw_charts(ctx, &series, "settling-paper", 0.5 * width * 1e3, &fem_lines);
-        write_rows_section(
-            ctx,
-            self.name(),
-            "Settling disc, the implemented paper's 18 mm channel",
-            &format!("Fidelity {}. The paper's Tables 1–2 (BGK, PSM with B = ε(τ−½)/((1−ε)+(τ−½)), SC1). Terminal velocity: mean over the window (last 30 % of the record while the disc is > 1.5 D above the bottom). Mode rule: see `validation/src/cases/settling.rs`. The paper (Sec. 3.3): decreasing τ increases the amplitude of the trajectories. Overshoot/D for τ = 0.555, 0.528, 0.519: {:.4?}.", fidelity.name(), overshoots),
-            &rows,
-        );
-        let mut result = CaseResult {
-            case: self.name().into(),
-            passed: false,
-            wall_seconds: tp.wall_seconds(),
-            mlups: tp.mlups(),
-            provenance: None,
-            error: None,
-            config: serde_json::json!({
-                "fidelity": fidelity.name(),
-                "source": "the implemented paper, Section 3, Tables 1–2 (reference-data/published/implemented_paper_tables_1_3.json); FEM: reference-data/fem/settling_terminal.py",
-                "frame": "x across from the left wall, y up; gravity (0, −9.8) m/s²",
-                "collision": "bgk", "coupling": "PSM, B = ε(τ−½)/((1−ε)+(τ−½)), SC1 (Eq. 9)",
-                "initial_centre": "0.4 L from the left wall, one diameter below the top wall (the paper's x0 = 0 would be on the wall)",
-                "dem_substeps": "8 of Δt_LBM/8 = 4.5e-6 s (the printed 3.6e-5/5e-6 = 7.2 is not whole)",
-                "terminal_window": "mean −v_y over the last 30 % (in time) of the record while the disc is > 1.5 D above the bottom",
-                "mode_rule": "crossings of the centreline beyond ±0.005 D (hysteresis); none: monotone; amplitude in the last third ≥ 0.05 D with ≥ 2 crossings there: sustained (half-period and peak CV < 0.25) or irregular; else damped oscillation",
-                "paper_statement": "decreasing τ increases the amplitude of the trajectories (Sec. 3.3)",
-                "overshoot_over_d": overshoots,
-                "runs": runs,
-            }),
-            checks,
-            series,
-        };
-        result.finalize();
-        Ok(result)
+        collision: CollisionSpec::Bgk,
+        coupling: CouplingSpec::default(),
     }
 }
 

@@ -376,6 +376,8 @@ fn settling_typed<T: Real>(cfg: &Config) -> Result<Measurement, String> {
         window: None,
         sample_every: dt,
         velocity_scale: 1.5 * fem.velocity,
+        collision: CollisionSpec::Bgk,
+        coupling: Default::default(),
     };
     let mut scene = setup.scene();
     scene.collision = match cfg.operator {
@@ -436,6 +438,7 @@ fn shift_window_up<T: Real>(sim: &mut solver::simulation::Simulation<T>) {
     sim.fluid.initialise_populations(|x, y| if y == 0 { rest } else { old[(y - 1) * nx + x] });
     let dx = sim.units.dx;
     if let Some(p) = sim.particles.as_mut() {
+        p.shift_up_one_row(nx, ny);
         for d in p.dem_mut().discs_mut() {
             d.position.y += dx;
         }

@@ -26,6 +26,7 @@ pub(super) fn write_section(
     table: &[Sensitivity],
     costs: &[PartCost],
     mlups: f64,
+    exchange: (&Cycle, &PairRun),
 ) {
     let Some(out) = ctx.case_dir.parent() else { return };
     let nu = viscosity();
@@ -63,6 +64,19 @@ pub(super) fn write_section(
         "| Re, max disc speed over the first cycle | {:.2} | 1.87 (see below) |\n",
         cycle.reynolds_first_cycle
     ));
+    let (mc, mp) = exchange;
+    if mp.steps > 0 {
+        b.push_str(&format!(
+        "| momentum exchange + TRT: first-cycle minimum gap (mm) at (s); smallest gap over the run (mm), contact steps; exchanges; cost per step vs PSM | {:.3} at {:.3}; {:.3}, {}; {}; {:.2} ms vs {:.2} ms | 4.77 at 0.61; no contact; 2 in 5 s |\n",
+        mc.min_gap * 1e3,
+        mc.min_gap_time,
+        mp.min_gap * 1e3,
+        mp.contact_steps,
+        mc.exchanges,
+        1e3 * mp.seconds / mp.steps.max(1) as f64,
+        1e3 * pair.seconds / pair.steps.max(1) as f64
+    ));
+    }
     match fem {
         Ok(f) => b.push_str(&format!(
             "| one disc alone: U_t (m/s), Re_t | {:.4}, {:.2} (FEM {:.4}, {:.2}; {:+.2} %) | – |\n",

@@ -83,6 +83,8 @@ pub fn channel4_setup(run: &Channel4Run, cells_per_d: usize, duration: f64) -> S
         window: Some(MovingWindow { station }),
         sample_every: 0.01,
         velocity_scale: run.velocity_scale,
+        collision: CollisionSpec::Bgk,
+        coupling: CouplingSpec::default(),
     }
     .with_height(height)
 }
@@ -126,7 +128,17 @@ impl Case for SettlingChannel4 {
                 channel4_setup(&run, cells, if fidelity == Fidelity::Quick { 2.0 } else { run.duration })
             })
             .collect();
-        let trajs = run_all(&setups, &|f, m| (ctx.progress)(f, m), &mut tp)?;
+        // Beside PSM + BGK: momentum exchange + TRT (Λ = 3/16) on the same runs.
+        // Not in the quick variant (`cargo test` time): `settling-paper --quick` tests the coupling.
+        let me_setups: Vec<SettlingSetup> = if fidelity == Fidelity::Quick {
+            Vec::new()
+        } else {
+            setups.iter().map(|s| s.clone().with_momentum_exchange()).collect()
+        };
+        let mut all = setups.clone();
+        all.extend(me_setups.iter().cloned());
+        let mut trajs = run_all(&all, &|f, m| (ctx.progress)(f, m), &mut tp)?;
+        let me_trajs = trajs.split_off(setups.len());
         for (i, &k) in runs_idx.iter().enumerate() {
             let run = CHANNEL4_RUNS[k];
             let setup = &setups[i];
@@ -194,6 +206,64 @@ impl Case for SettlingChannel4 {
                 "fem": fem.as_ref().map(|f| serde_json::to_value(f).unwrap_or_default()).unwrap_or_else(|e| serde_json::json!(e)),
             }));
         }
+        for (i, &k) in runs_idx.iter().enumerate().take(me_setups.len()) {
+            let run = CHANNEL4_RUNS[k];
+            let (setup, traj) = (&me_setups[i], &me_trajs[i]);
+            let terminal = terminal_velocity(traj, 0.3);
+            let n = traj.settling_len;
+            let stats = classify(&traj.t[..n], &traj.x[..n], 0.5 * width, d);
+            let fem = if run.fem {
+                Ok(fem_terminal("wd4_channel", run.nu).map_err(CaseError::Reference)?)
+            } else {
+                Err("no steady reference: this run is expected to oscillate".to_string())
+            };
+            let re = terminal.velocity * d / setup.viscosity();
+            push_series(&mut series, traj, &format!("nu_{:e}_me_trt", run.nu), setup.viscosity(), d);
+            if fidelity == Fidelity::Quick {
+                checks.push(Check::at_most(
+                    "quick, ME + TRT: |mean lateral offset over the last 0.2 s| / D",
+                    stats.final_offset.abs() / d,
+                    0.05,
+                    "released 1 D off the centreline; at Re ≈ 2.4 it reaches the centreline within 1 s",
+                ));
+            } else {
+                if run.fem {
+                    checks.push(fem_check(
+                        format!("ν = {:e} (Re ≈ {re:.1}), ME + TRT: terminal velocity (m/s) against FEM", run.nu),
+                        terminal.velocity,
+                        &fem,
+                        0.01,
+                        "1 % of the offline FEM: the target of the second-order coupling, every run with a steady reference",
+                    ));
+                }
+                checks.push(Check::at_least(
+                    format!(
+                        "ν = {:e} (Re ≈ {re:.1}), ME + TRT, settles in the expected mode, {} (1 = yes; got {})",
+                        run.nu,
+                        run.expected.name(),
+                        stats.mode.name()
+                    ),
+                    if stats.mode == run.expected { 1.0 } else { 0.0 },
+                    1.0,
+                    "Feng, Hu & Joseph (1994, JFM 261): monotone, then damped overshoot, then sustained oscillation as Re rises",
+                ));
+            }
+            rows.push(Row {
+                label: format!("ν = {:e}, ME + TRT", run.nu),
+                nu: setup.viscosity(),
+                terminal,
+                fem: fem.clone(),
+                stats,
+                landed: None,
+            });
+            runs.push(serde_json::json!({
+                "nu": run.nu, "coupling": "ME + TRT", "setup": setup, "steps": traj.steps, "seconds": traj.seconds,
+                "seconds_per_step": traj.seconds / traj.steps.max(1) as f64,
+                "psm_seconds_per_step": trajs[i].seconds / trajs[i].steps.max(1) as f64,
+                "terminal": terminal, "terminal_reynolds": re, "mode": stats.mode.name(), "mode_stats": stats,
+                "fem": fem.as_ref().map(|f| serde_json::to_value(f).unwrap_or_default()).unwrap_or_else(|e| serde_json::json!(e)),
+            }));
+        }
         if fidelity == Fidelity::Quick {
             if let Some((_, _, s)) = modes.first() {
                 checks.push(Check::at_most(
@@ -210,7 +280,7 @@ impl Case for SettlingChannel4 {
             ctx,
             self.name(),
             "Settling disc, a channel 4 D wide (after Feng, Hu & Joseph 1994)",
-            &format!("Fidelity {}. W = 48 mm, D = 12 mm (20 cells), ρ_s/ρ_f = 2, released 1 D off the centreline; a closed 4 D × 24 D box that moves with the disc. FEM: the steady symmetric solution (no reference for the last, oscillating run). Feng, Hu & Joseph (1994): monotone → damped overshoot → sustained oscillation as Re rises.", fidelity.name()),
+            &format!("Fidelity {}. W = 48 mm, D = 12 mm (20 cells), ρ_s/ρ_f = 2, released 1 D off the centreline; a closed 4 D × 24 D box that moves with the disc. FEM: the steady symmetric solution (no reference for the last, oscillating run). Feng, Hu & Joseph (1994): monotone → damped overshoot → sustained oscillation as Re rises. Rows marked ME + TRT: the same runs by momentum exchange (linear BFL, Wen et al. 2014's force) and TRT Λ = 3/16.", fidelity.name()),
             &rows,
         );
         let mut result = CaseResult {
