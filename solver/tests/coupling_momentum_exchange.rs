@@ -151,3 +151,54 @@ fn one_and_two_threads_give_identical_forces() {
     let (a, b) = (run(1), run(2));
     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "forces differ between 1 and 2 threads");
 }
+
+/// A free disc given a velocity U₀ in fluid at rest, moved by the explicit coupling (U += F/m
+/// per step, as the DEM's sub-steps do with the load held); returns U_x after each step.
+fn free_disc_history(ratio: f64, steps: usize) -> Vec<f64> {
+    let mut fluid = Fluid::<f64>::new(NX, NY, op(), &Sides::periodic(), None, None);
+    let mut me = MovingBounceBack::new(Interpolation::Linear, [true, true]);
+    let m = ratio * std::f64::consts::PI * R * R;
+    let (mut x, mut u) = (40.3, U);
+    let mut out = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        let disc = [SolidDisc { center: [x, 48.2], radius: R, velocity: [u, 0.0], angular_velocity: 0.0 }];
+        let (src, layout) = fluid.populations_mut();
+        let layout = *layout;
+        me.prepare(&disc, src, &layout);
+        if fluid.step_with(|_, dst, layout, _| me.reset_interior(&disc, dst, layout)).is_err() {
+            out.push(f64::NAN);
+            break;
+        }
+        u += me.loads()[0].force[0] / m;
+        x += u;
+        out.push(u);
+        if !u.is_finite() || u.abs() > 0.5 {
+            break;
+        }
+    }
+    out
+}
+
+/// Density ratio near 1: the explicit coupling hands the disc the reaction of the fluid it
+/// accelerates one step late, which destabilises light discs (added mass ρ_f V of a cylinder;
+/// the scene refuses moving discs with ρ_s/ρ_f < 1). At the smallest ratio the scene accepts,
+/// 1.01, the disc must slow down smoothly: |U| decays and stays below U₀ (a growing
+/// step-to-step alternation would show as |U| > U₀). The ratio 0.5 is printed for the record.
+#[test]
+fn a_free_disc_at_density_ratio_near_one_slows_down_without_instability() {
+    for ratio in [0.5, 1.01, 2.0] {
+        let u = free_disc_history(ratio, 600);
+        let stable = u.len() == 600 && u.iter().all(|v| v.is_finite() && v.abs() <= U);
+        eprintln!(
+            "ρ_s/ρ_f = {ratio}: {} steps, U/U₀ after 100, 300, last: {:.4}, {:.4}, {:.4}; stable {stable}",
+            u.len(),
+            u.get(99).copied().unwrap_or(f64::NAN) / U,
+            u.get(299).copied().unwrap_or(f64::NAN) / U,
+            u.last().copied().unwrap_or(f64::NAN) / U
+        );
+        if ratio >= 1.0 {
+            assert!(stable, "ρ_s/ρ_f = {ratio}: the free disc's velocity left [−U₀, U₀]");
+            assert!(u[599] < u[99] && u[599] > 0.0, "ρ_s/ρ_f = {ratio}: it should slow down, not reverse");
+        }
+    }
+}

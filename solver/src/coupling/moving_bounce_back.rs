@@ -29,6 +29,18 @@
 //! Nodes a disc uncovers are refilled before the step ([`super::refill`]); nodes inside a disc
 //! are reset to f^eq(1, u_s) after it, so fields stay meaningful and no garbage builds up there.
 //!
+//! Known failure modes, and what is done about them:
+//! - *Covering and uncovering* change the link set from one step to the next and make the force
+//!   jitter. Measured (`solver/tests/coupling_momentum_exchange.rs`, D = 16 cells, U = 0.02):
+//!   the moving disc's drag departs from the fixed one's in the equivalent stream by 0.28 % rms
+//!   (linear) and 0.23 % (quadratic) of the mean drag, against 0.88 % for PSM.
+//! - *Gaps below one cell* (disc–disc or disc–wall): a stencil node that is not fluid lowers the
+//!   rule's order (counted in [`MovingBounceBack::link_counts`]); when no fluid node is left
+//!   between two surfaces there is no link there and no lubrication force is added — the
+//!   DEM contact takes over at contact. No lubrication correction is made.
+//! - *Density ratio near 1*: the explicit coupling is stable at ρ_s/ρ_f = 1.01 (and 0.5) in the
+//!   free-disc test; the scene still refuses moving discs lighter than the fluid, as for PSM.
+//!
 //! Everything is lattice units per unit depth. The work is serial over the few boundary links
 //! (a few hundred per disc), in a fixed order (discs, their nodes in scan order, directions),
 //! so the result does not depend on the number of threads; buffers are kept between steps.

@@ -236,7 +236,8 @@ pub fn cylinder_matrix(fidelity: Fidelity) -> Vec<Config> {
 }
 
 /// The settling-disc configurations of a fidelity: PSM walls, every operator, both precisions,
-/// acoustic (u = 0.01) and diffusive (τ = 0.94 at every N) scaling of the terminal velocity.
+/// acoustic (u = 0.01) and diffusive (τ = 0.94 at every N) scaling of the terminal velocity; and
+/// (default and full) momentum exchange with TRT in f64 at the same resolutions and scalings.
 pub fn settling_matrix(fidelity: Fidelity) -> Vec<Config> {
     let (ns, ops, precisions): (Vec<usize>, Vec<&'static str>, Vec<&'static str>) = match fidelity {
         Fidelity::Quick => (vec![8, 12, 16], vec!["trt"], vec!["f64"]),
@@ -251,6 +252,15 @@ pub fn settling_matrix(fidelity: Fidelity) -> Vec<Config> {
                 for &n in &ns {
                     out.push(Config { n, operator, wall: "psm", precision, scaling });
                 }
+            }
+        }
+    }
+    // Momentum exchange (linear BFL) with TRT in f64, the second-order coupling's family (not in
+    // the quick variant: `cargo test` time).
+    if fidelity != Fidelity::Quick {
+        for scaling in scalings {
+            for &n in &ns {
+                out.push(Config { n, operator: "trt", wall: "me-linear", precision: "f64", scaling });
             }
         }
     }
@@ -509,7 +519,7 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
             "taylor-green: doubly periodic vortex, Re = U₀N/ν = {TG_REYNOLDS}, one e-folding time of the velocity amplitude; Δx = 1/N with N the period in nodes"
         ),
         "cylinder-2d1: Schäfer–Turek 2D-1 (Re = 20) until steady (f64; f32 for the physical time its f64 twin took), grid-sequenced from the previous resolution of the same configuration; Δx = 1/N with N cells per diameter".into(),
-        "settling-disc: D = 12 mm, ρ_s/ρ_f = 2 in a channel 1.5 D wide, ν = 1.83e-4 m²/s (Re_t = 1.09), released on the centreline, PSM (B(ε, τ), SC1), a 10 D box moving with the disc, 2 s; U_t = mean settling speed over the last 30 %; Δx = 1/N with N cells per diameter".into(),
+        "settling-disc: D = 12 mm, ρ_s/ρ_f = 2 in a channel 1.5 D wide, ν = 1.83e-4 m²/s (Re_t = 1.09), released on the centreline, PSM (B(ε, τ), SC1) or (wall \"me-linear\") momentum exchange with linear BFL, a 10 D box moving with the disc, 2 s; U_t = mean settling speed over the last 30 %; Δx = 1/N with N cells per diameter".into(),
         "Ma = u/c_s with u the lattice velocity scale (U₀ for the vortex, the peak inflow for the cylinder, the FEM terminal velocity for the disc)".into(),
         "wall times are from a shared 2-core machine with other jobs running: ±20 %".into(),
     ];

@@ -6,7 +6,8 @@
 //!   (the case itself is f64-only), at a fixed Reynolds number, so that the Mach number and the
 //!   resolution can be chosen independently: u = U₀, ν = U₀N/Re.
 //! - [`cylinder`]: Schäfer–Turek 2D-1 through `cases::cylinder_setup::run`; error in C_D.
-//! - [`settling_disc`]: the single settling disc (PSM) against its FEM terminal velocity.
+//! - [`settling_disc`]: the single settling disc (PSM, or momentum exchange for the wall
+//!   "me-linear") against its FEM terminal velocity.
 
 use crate::cases::cylinder_2d1::{CD_REF, STEADY_TOL};
 use crate::cases::cylinder_setup::{self, Benchmark, Operator, Precision, RunSpec, Snapshot, Stop, Treatment, ST_2D1};
@@ -82,7 +83,8 @@ pub struct Config {
     /// Resolution: nodes per period (Taylor–Green) or cells per diameter (cylinder, disc).
     pub n: usize,
     pub operator: &'static str,
-    /// "periodic" (no wall), "staircase", "bfl-linear", "psm".
+    /// "periodic" (no wall), "staircase", "bfl-linear", "psm", "me-linear" (moving-disc momentum
+    /// exchange).
     pub wall: &'static str,
     /// "f32" or "f64".
     pub precision: &'static str,
@@ -332,7 +334,8 @@ pub const SETTLING_VISCOSITY: f64 = 1.83e-4;
 /// Simulated time (s): about four viscous times (W/2)²/ν of the channel.
 pub const SETTLING_DURATION: f64 = 2.0;
 
-/// The disc released from rest on the centreline of the 1.5 D channel, with PSM (B(ε, τ), SC1),
+/// The disc released from rest on the centreline of the 1.5 D channel, with PSM (B(ε, τ), SC1)
+/// or, for the wall "me-linear", momentum exchange with linear BFL,
 /// `cfg.operator` and `cfg.precision`, `cfg.n` cells per diameter, the lattice velocity of the
 /// FEM terminal velocity from `cfg.scaling` (which sets Δt and τ = ½ + 3νΔt/Δx²). The fluid is
 /// a closed box 10 D tall that follows the disc (a moving window, as `settling-channel4`: the
@@ -348,7 +351,7 @@ pub fn settling_disc(cfg: &Config) -> Result<Measurement, String> {
 
 fn settling_typed<T: Real>(cfg: &Config) -> Result<Measurement, String> {
     use crate::cases::settling::{fem_terminal, paper_dem, SettlingSetup, DIAMETER};
-    use solver::scene::{CollisionSpec, Limits, Precision as ScenePrecision};
+    use solver::scene::{BounceBackInterpolation, CollisionSpec, CouplingSpec, Limits, Precision as ScenePrecision};
     use solver::simulation::Simulation;
     let start = Instant::now();
     let fem = fem_terminal("paper_single_disc", SETTLING_VISCOSITY)?;
@@ -385,6 +388,9 @@ fn settling_typed<T: Real>(cfg: &Config) -> Result<Measurement, String> {
         "trt" => CollisionSpec::Trt { magic: MAGIC },
         _ => CollisionSpec::Mrt { s_e: MRT_S_E, s_eps: MRT_S_EPS, s_q: None, magic: MAGIC },
     };
+    if cfg.wall == "me-linear" {
+        scene.coupling = CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear);
+    }
     scene.precision = if T::NAME == "f32" { ScenePrecision::F32 } else { ScenePrecision::F64 };
     scene.dem = Some(paper_dem(dt));
     let checked = scene.check(&Limits::default()).map_err(|e| e.to_string())?;
