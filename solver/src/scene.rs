@@ -23,8 +23,9 @@ pub const MACH_WARNING: f64 = 0.1;
 /// `lbdem study stability`: the smallest over the double shear layer (64², κ = 80)
 /// and the cylinder channel (10 cells per diameter) at u = 0.05 and 0.1. The maps' stable
 /// boundary runs along τ − ½ ∝ u, i.e. a fixed u/ν; a scene above it is run with a warning.
-/// (BGK, TRT with Λ = 3/16, MRT with the default rates.)
-pub const STABLE_GRID_REYNOLDS: [(&str, f64); 3] = [("bgk", 110.0), ("trt", 12.0), ("mrt", 10.0)];
+/// (BGK, TRT with Λ = 3/16, MRT with the default rates; KBC's entry is BGK's, a lower bound
+/// until the study has mapped it.)
+pub const STABLE_GRID_REYNOLDS: [(&str, f64); 4] = [("bgk", 110.0), ("trt", 12.0), ("mrt", 10.0), ("kbc", 110.0)];
 
 /// Below this many cells per radius a settling disc's terminal velocity was more than 10 % off
 /// Faxén's in the stability study (12.5 % at 3 cells, 28 % at 2; 7 % at 4).
@@ -125,6 +126,9 @@ pub enum CollisionSpec {
         #[serde(default = "default_magic")]
         magic: f64,
     },
+    /// Entropic KBC (Karlin, Bösch & Chikatamarla 2014): no free parameter, the stabiliser is
+    /// chosen per node.
+    Kbc,
 }
 
 /// Floating-point precision of the populations.

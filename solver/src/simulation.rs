@@ -2,7 +2,9 @@
 //! term without a body force, no solid mask without obstacles), then stepped with observers.
 
 use crate::coupling::{CoupledDiscs, CouplingError, PsmParams};
-use crate::fluid::{Bgk, CollisionOperator, Divergence, Fluid, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile};
+use crate::fluid::{
+    Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
+};
 use crate::particles::{
     ContactParams, DemError, DemParams, DemSystem, Disc, Obstacle, Outlet, Periodicity, Removal, Side, Vector, Wall,
 };
@@ -64,6 +66,7 @@ pub fn collision_operator<T: Real>(spec: &CollisionSpec, tau: f64) -> CollisionO
             let s_q = s_q.unwrap_or_else(|| Mrt::<T>::s_q_from_magic(tau, *magic));
             CollisionOperator::Mrt(Mrt::new(tau, *s_e, *s_eps, s_q))
         }
+        CollisionSpec::Kbc => CollisionOperator::Kbc(Kbc::new(tau)),
     }
 }
 

@@ -56,6 +56,7 @@ pub fn relaxation_time<T: Real>(op: &CollisionOperator<T>) -> f64 {
         CollisionOperator::Bgk(c) => 1.0 / c.omega.to_f64(),
         CollisionOperator::Trt(c) => 1.0 / c.omega_plus.to_f64(),
         CollisionOperator::Mrt(c) => 1.0 / c.s_nu.to_f64(),
+        CollisionOperator::Kbc(c) => 1.0 / c.omega.to_f64(),
     }
 }
 

@@ -204,15 +204,18 @@ pub enum CollisionOperator<T> {
     Bgk(Bgk<T>),
     Trt(Trt<T>),
     Mrt(Mrt<T>),
+    /// The entropic operator of Karlin, Bösch & Chikatamarla (2014), see [`super::kbc`].
+    Kbc(super::kbc::Kbc<T>),
 }
 
 impl<T: Real> CollisionOperator<T> {
-    /// Short name ("bgk", "trt", "mrt").
+    /// Short name ("bgk", "trt", "mrt", "kbc").
     pub fn name(&self) -> &'static str {
         match self {
             Self::Bgk(_) => "bgk",
             Self::Trt(_) => "trt",
             Self::Mrt(_) => "mrt",
+            Self::Kbc(_) => "kbc",
         }
     }
 
@@ -227,6 +230,8 @@ impl<T: Real> CollisionOperator<T> {
             (Self::Trt(c), Some((fx, fy))) => c.collide::<true>(f, fx, fy),
             (Self::Mrt(c), None) => c.collide::<false>(f, T::ZERO, T::ZERO),
             (Self::Mrt(c), Some((fx, fy))) => c.collide::<true>(f, fx, fy),
+            (Self::Kbc(c), None) => c.collide::<false>(f, T::ZERO, T::ZERO),
+            (Self::Kbc(c), Some((fx, fy))) => c.collide::<true>(f, fx, fy),
         }
     }
 }
@@ -294,6 +299,7 @@ mod tests {
             CollisionOperator::Bgk(Bgk::<f64>::new(tau)),
             CollisionOperator::Trt(Trt::new(tau, 3.0 / 16.0)),
             CollisionOperator::Mrt(Mrt::new(tau, 1.64, 1.54, Mrt::<f64>::s_q_from_magic(tau, 3.0 / 16.0))),
+            CollisionOperator::Kbc(super::super::kbc::Kbc::new(tau)),
         ];
         for op in ops {
             let f0 = sample();

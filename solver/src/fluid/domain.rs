@@ -220,6 +220,8 @@ impl<T: Real> Fluid<T> {
             (CollisionOperator::Trt(c), Some(_)) => self.kernel::<_, true>(&c),
             (CollisionOperator::Mrt(c), None) => self.kernel::<_, false>(&c),
             (CollisionOperator::Mrt(c), Some(_)) => self.kernel::<_, true>(&c),
+            (CollisionOperator::Kbc(c), None) => self.kernel::<_, false>(&c),
+            (CollisionOperator::Kbc(c), Some(_)) => self.kernel::<_, true>(&c),
         };
         overlay(&self.src, &mut self.dst, &self.layout, &self.operator);
         // Solid nodes hold garbage after the kernel; rest them so outputs stay meaningful.

@@ -460,6 +460,7 @@ unsafe fn stream_line<T: Real, const ISA: u8, const L: usize>(p: *mut T, v: &[T;
 mod tests {
     use super::*;
     use crate::fluid::collision::{Bgk, Mrt, Trt};
+    use crate::fluid::kbc::Kbc;
     use crate::lattice::equilibrium;
 
     /// A field with some structure, so that every lane of a block differs.
@@ -538,6 +539,9 @@ mod tests {
         same_for_every_config::<f32, _, false>(Mrt::<f32>::new(0.6, 1.64, 1.54, 1.9));
         same_for_every_config::<f32, _, true>(Bgk::<f32>::new(0.9));
         same_for_every_config::<f32, _, false>(Trt::<f32>::new(0.9, 0.25));
+        same_for_every_config::<f64, _, true>(Kbc::<f64>::new(0.51));
+        same_for_every_config::<f64, _, false>(Kbc::<f64>::new(0.5001));
+        same_for_every_config::<f32, _, true>(Kbc::<f32>::new(0.51));
     }
 
     #[test]

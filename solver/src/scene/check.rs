@@ -72,7 +72,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         warnings.push(format!("τ = {tau:.3} is large: bounce-back walls lose accuracy (wall slip grows with τ²)"));
     }
     match &s.collision {
-        CollisionSpec::Bgk => {}
+        CollisionSpec::Bgk | CollisionSpec::Kbc => {}
         CollisionSpec::Trt { magic } => positive("collision.magic", *magic)?,
         CollisionSpec::Mrt { s_e, s_eps, s_q, magic } => {
             in_open("collision.s_e", *s_e, 0.0, 2.0)?;
@@ -164,6 +164,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         CollisionSpec::Bgk => STABLE_GRID_REYNOLDS[0],
         CollisionSpec::Trt { .. } => STABLE_GRID_REYNOLDS[1],
         CollisionSpec::Mrt { .. } => STABLE_GRID_REYNOLDS[2],
+        CollisionSpec::Kbc => STABLE_GRID_REYNOLDS[3],
     };
     let grid_reynolds = u_lattice / viscosity_from_tau(tau);
     if grid_reynolds > stable_re {
