@@ -82,6 +82,10 @@ fn quick_accuracy_study_runs_fits_and_writes_its_report() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+fn stability_energy_limit() -> f64 {
+    validation::study::shear_layer::ENERGY_GROWTH_LIMIT
+}
+
 #[test]
 fn quick_stability_study_maps_every_operator_and_finds_no_unwarned_failure() {
     let study = stability::run(Fidelity::Quick, &|_| {});
@@ -94,11 +98,24 @@ fn quick_stability_study_maps_every_operator_and_finds_no_unwarned_failure() {
         for row in &m.cells {
             for c in row {
                 assert!(matches!(c.status, "stable" | "diverged" | "energy grew"));
-                assert_eq!(c.status == "diverged", c.step.is_some());
+                // Unstable runs record the step at which they diverged or their energy grew.
+                assert_eq!(c.stable(), c.step.is_none());
+                assert!(
+                    m.test != "shear-layer" || !c.stable() || c.max_energy_ratio <= stability_energy_limit(),
+                    "{c:?}"
+                );
             }
         }
     }
-    assert_eq!(study.minimum_tau.len(), study.maps.len() * stability::REPORT_VELOCITIES.len());
+    assert_eq!(study.minimum_tau.len(), study.maps.iter().map(|m| m.u.len()).sum::<usize>());
+    // BGK's bisected limit lies inside its bracket, and every containment row says why.
+    for r in study.minimum_tau.iter().filter(|r| r.operator == "bgk") {
+        let (Some(t), Some(lo)) = (r.refined_tau_minus_half, r.unstable_tau_minus_half) else { continue };
+        assert!(lo < t, "{r:?}");
+    }
+    for c in &study.containment {
+        assert_eq!(c.contains, c.violations.is_empty() && c.limit_violations.is_empty(), "{c:?}");
+    }
     assert!(!study.particles.is_empty());
     for p in &study.particles {
         assert_ne!(p.verdict, "UNWARNED FAILURE", "{}: {} ({})", p.group, p.label, p.status);

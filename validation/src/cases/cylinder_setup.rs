@@ -27,7 +27,7 @@ use solver::fluid::momentum_exchange::SurfaceLinks;
 use solver::fluid::obstacle::solid_mask;
 use solver::fluid::probe;
 use solver::fluid::{
-    Bgk, CollisionOperator, Divergence, Fluid, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
+    Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
 };
 use solver::lattice::{equilibrium, CS2, Q};
 use solver::Real;
@@ -215,6 +215,8 @@ pub enum Operator {
     Bgk,
     Trt,
     Mrt,
+    /// Entropic KBC (Karlin, Bösch & Chikatamarla 2014); no free parameter.
+    Kbc,
 }
 
 impl Operator {
@@ -223,6 +225,7 @@ impl Operator {
             Operator::Bgk => "bgk",
             Operator::Trt => "trt",
             Operator::Mrt => "mrt",
+            Operator::Kbc => "kbc",
         }
     }
 
@@ -232,6 +235,7 @@ impl Operator {
             Operator::Trt => CollisionOperator::Trt(Trt::new(tau, MAGIC)),
             // Lallemand & Luo's (2000) stable rates for the non-hydrodynamic moments.
             Operator::Mrt => CollisionOperator::Mrt(Mrt::new(tau, 1.64, 1.54, Mrt::<f64>::s_q_from_magic(tau, MAGIC))),
+            Operator::Kbc => CollisionOperator::Kbc(Kbc::new(tau)),
         }
     }
 }

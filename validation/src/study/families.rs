@@ -12,7 +12,7 @@ use crate::cases::cylinder_2d1::{CD_REF, STEADY_TOL};
 use crate::cases::cylinder_setup::{self, Benchmark, Operator, Precision, RunSpec, Snapshot, Stop, Treatment, ST_2D1};
 use crate::cases::support::relative_l2;
 use serde::Serialize;
-use solver::fluid::{Bgk, CollisionOperator, Fluid, Mrt, Sides, Trt};
+use solver::fluid::{Bgk, CollisionOperator, Fluid, Kbc, Mrt, Sides, Trt};
 use solver::lattice::{equilibrium, CS2, E, Q, W};
 use solver::Real;
 use std::f64::consts::PI;
@@ -38,6 +38,7 @@ pub fn operator<T: Real>(name: &str, tau: f64) -> CollisionOperator<T> {
         "trt-1/4" => CollisionOperator::Trt(Trt::new(tau, 0.25)),
         "trt-odd-1" => CollisionOperator::Trt(Trt::new(tau, 0.5 * (tau - 0.5))),
         "mrt-ll" => CollisionOperator::Mrt(Mrt::new(tau, MRT_S_E, MRT_S_EPS, 1.9)),
+        "kbc" => CollisionOperator::Kbc(Kbc::new(tau)),
         _ => CollisionOperator::Mrt(Mrt::new(tau, MRT_S_E, MRT_S_EPS, Mrt::<f64>::s_q_from_magic(tau, MAGIC))),
     }
 }
@@ -261,6 +262,7 @@ fn cylinder_operator(name: &str) -> Operator {
     match name {
         "bgk" => Operator::Bgk,
         "mrt" => Operator::Mrt,
+        "kbc" => Operator::Kbc,
         _ => Operator::Trt,
     }
 }

@@ -13,9 +13,13 @@ use solver::lattice::CS2;
 pub const KAPPA: f64 = 80.0;
 /// Amplitude of the transverse perturbation, relative to U.
 pub const DELTA: f64 = 0.05;
-/// Kinetic energy may grow by at most this factor before the run counts as unstable (it
-/// decays in the continuum; the start from equilibrium exchanges a little with the pressure).
-pub const ENERGY_GROWTH_LIMIT: f64 = 1.05;
+/// Kinetic energy may never exceed this multiple of its initial value: the layers' energy only
+/// decays in the continuum, so growth is the numerical instability (dissipation cannot hide
+/// it, as a final-value check would let it).
+pub const ENERGY_GROWTH_LIMIT: f64 = 1.0;
+
+/// Kinetic-energy samples per convective time N/U.
+pub const ENERGY_SAMPLES_PER_TIME: f64 = 50.0;
 
 /// The outcome of one run.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -28,6 +32,9 @@ pub struct Outcome {
     pub steps: u64,
     /// Final kinetic energy ÷ initial (NaN when diverged).
     pub energy_ratio: f64,
+    /// Largest sampled kinetic energy ÷ initial (NaN when diverged before the first sample).
+    #[serde(default)]
+    pub max_energy_ratio: f64,
     /// The divergence message, or empty.
     pub detail: String,
 }
@@ -51,23 +58,41 @@ pub fn run(op: &str, n: usize, tau: f64, u: f64, convective_times: f64) -> Outco
         (1.0, ux, uy)
     });
     let e0 = kinetic_energy(&fluid);
-    for _ in 0..steps {
+    let every = ((n as f64 / u) / ENERGY_SAMPLES_PER_TIME).ceil().max(1.0) as u64;
+    let mut max_ratio = f64::NAN;
+    for k in 1..=steps {
         if let Err(d) = fluid.step() {
             return Outcome {
                 status: "diverged",
                 step: Some(d.step),
                 steps,
                 energy_ratio: f64::NAN,
+                max_energy_ratio: max_ratio,
                 detail: d.to_string(),
             };
+        }
+        if k % every == 0 || k == steps {
+            let r = kinetic_energy(&fluid) / e0;
+            max_ratio = if max_ratio.is_nan() { r } else { max_ratio.max(r) };
+            if !(r.is_finite() && r <= ENERGY_GROWTH_LIMIT) {
+                return Outcome {
+                    status: "energy grew",
+                    step: Some(k),
+                    steps,
+                    energy_ratio: r,
+                    max_energy_ratio: max_ratio,
+                    detail: format!("kinetic energy {r:.6}× its initial value at step {k}"),
+                };
+            }
         }
     }
     let ratio = kinetic_energy(&fluid) / e0;
     Outcome {
-        status: if ratio.is_finite() && ratio <= ENERGY_GROWTH_LIMIT { "stable" } else { "energy grew" },
+        status: "stable",
         step: None,
         steps,
         energy_ratio: ratio,
+        max_energy_ratio: max_ratio,
         detail: String::new(),
     }
 }

@@ -1,16 +1,20 @@
 //! `lbdem study stability`: where each collision operator stops being stable, measured.
 //!
-//! - A stability map per operator over τ − ½ ∈ [1e-4, 1] (log-spaced) × lattice velocity
-//!   u ∈ [0.01, 0.4] on the doubly periodic double shear layer ([`super::shear_layer`]) and on
-//!   the Schäfer–Turek cylinder channel at the Reynolds number those two give
-//!   (Re = Ū D/ν = 2uN/(τ − ½) at N cells per diameter). A cell is stable, or diverged at a
-//!   recorded step (the fluid's divergence detector), or its kinetic energy grew.
-//! - The minimum stable τ of each operator at u = 0.05 and 0.1, refined by bisection in
-//!   log(τ − ½) between the grid's last stable and first unstable value.
-//! - The check that TRT's and MRT's stable regions contain BGK's on the same test.
+//! - "Stable" means no divergence (the fluid's detector) and, on the shear layer, kinetic
+//!   energy never above its initial value ([`shear_layer::ENERGY_GROWTH_LIMIT`]), sampled
+//!   [`shear_layer::ENERGY_SAMPLES_PER_TIME`] times per convective time over at least 20
+//!   convective times: a final-value check would let dissipation buy stability.
+//! - A stability map per operator over τ − ½ ∈ [1e-5, 1] (log-spaced) × lattice velocity
+//!   u ≤ 0.3 on the doubly periodic double shear layer ([`super::shear_layer`]) and on the
+//!   Schäfer–Turek cylinder channel at the Reynolds number those two give
+//!   (Re = Ū D/ν = 2uN/(τ − ½) at N cells per diameter; there stable = no divergence and finite
+//!   forces, the inflow feeds energy).
+//! - The smallest stable τ − ½ of each operator at each u, by bisection in log(τ − ½) inside
+//!   the map's bracket (last stable, first unstable value walking down from τ − ½ = 1).
+//! - The check that every operator's stable region contains BGK's, on the map's cells and
+//!   at BGK's bisected limit at every u.
 //! - Particles at the extremes ([`super::particles`]).
 
-use super::families::OPERATORS;
 use super::particles::{self, ParticleCase};
 use super::shear_layer::{self, Outcome};
 use super::StudyError;
@@ -22,11 +26,20 @@ use crate::report::{self, format_value, HeatCell, HeatMap};
 use serde::Serialize;
 use std::path::Path;
 
-/// The operators of the shear-layer maps: the study's three and TRT with Λ = 1/4.
-pub const SHEAR_LAYER_OPERATORS: [&str; 6] = ["bgk", "trt", "mrt", "trt-1/4", "trt-odd-1", "mrt-ll"];
+/// The operators of the shear-layer maps: the scene operators (BGK, TRT and MRT with their
+/// defaults, KBC) and three TRT/MRT rate choices.
+pub const SHEAR_LAYER_OPERATORS: [&str; 7] = ["bgk", "trt", "mrt", "kbc", "trt-1/4", "trt-odd-1", "mrt-ll"];
 
-/// The velocities at which the minimum stable τ is reported.
-pub const REPORT_VELOCITIES: [f64; 2] = [0.05, 0.1];
+/// The operators of the cylinder maps (its set-up fixes Λ = 3/16).
+pub const CYLINDER_OPERATORS: [&str; 4] = ["bgk", "trt", "mrt", "kbc"];
+
+/// The smallest τ − ½ searched.
+pub const TAU_MINUS_HALF_MIN: f64 = 1e-5;
+
+/// The velocities at which the target is judged on the shear layer: KBC's limit at
+/// least this many times below BGK's at every u up to 0.1.
+pub const TARGET_FACTOR: f64 = 10.0;
+pub const TARGET_MAX_U: f64 = 0.1;
 
 /// One map: which test, its grid and a cell per (τ − ½, u).
 #[derive(Clone, Debug, Serialize)]
@@ -45,7 +58,7 @@ impl StabilityMap {
     }
 }
 
-/// The minimum stable τ of an operator at one velocity.
+/// The smallest stable τ − ½ of an operator at one velocity.
 #[derive(Clone, Debug, Serialize)]
 pub struct MinimumTau {
     pub test: &'static str,
@@ -54,8 +67,13 @@ pub struct MinimumTau {
     /// Smallest τ − ½ of the grid from which every larger grid value is stable (`None`: not
     /// even the largest is).
     pub grid_tau_minus_half: Option<f64>,
-    /// After bisection in log(τ − ½) against the next smaller, unstable value.
+    /// After bisection in log(τ − ½) against the next smaller, unstable grid value; equal to
+    /// [`TAU_MINUS_HALF_MIN`] when even that is stable (`at_floor`).
     pub refined_tau_minus_half: Option<f64>,
+    /// The largest τ − ½ found unstable below it (the bracket's other end).
+    pub unstable_tau_minus_half: Option<f64>,
+    /// Stable at the smallest τ − ½ searched: the limit is at or below it.
+    pub at_floor: bool,
     /// Whether a grid value below the threshold is stable again (a non-monotone region).
     pub stable_below: bool,
 }
@@ -69,7 +87,21 @@ pub struct Containment {
     pub operator_stable_cells: usize,
     /// Cells (τ − ½, u) stable with BGK but not with this operator.
     pub violations: Vec<(f64, f64)>,
+    /// (u, BGK's bisected limit) at which this operator was not stable.
+    pub limit_violations: Vec<(f64, f64)>,
     pub contains: bool,
+}
+
+/// The shear-layer target: KBC's limit against BGK's at one u.
+#[derive(Clone, Debug, Serialize)]
+pub struct TargetRow {
+    pub u: f64,
+    pub bgk: Option<f64>,
+    pub kbc: Option<f64>,
+    /// BGK's limit ÷ KBC's (a lower bound when KBC is stable at the floor).
+    pub factor: Option<f64>,
+    pub factor_is_lower_bound: bool,
+    pub met: bool,
 }
 
 /// Everything the study writes to `stability.json`.
@@ -82,9 +114,11 @@ pub struct StabilityStudy {
     pub shear_layer_convective_times: f64,
     pub cylinder_n: usize,
     pub cylinder_convective_times: f64,
+    pub bisections: usize,
     pub maps: Vec<StabilityMap>,
     pub minimum_tau: Vec<MinimumTau>,
     pub containment: Vec<Containment>,
+    pub target: Vec<TargetRow>,
     pub particles: Vec<ParticleCase>,
     pub notes: Vec<String>,
 }
@@ -110,31 +144,31 @@ fn grid(fidelity: Fidelity) -> Grid {
     match fidelity {
         Fidelity::Quick => Grid {
             shear_n: 32,
-            shear_times: 0.5,
+            shear_times: 20.0,
             cylinder_n: 10,
-            cylinder_times: 2.0,
-            taus: vec![1e-3, 1e-2, 1e-1],
+            cylinder_times: 20.0,
+            taus: vec![1e-5, 1e-3, 1e-1, 1.0],
             us: vec![0.05, 0.1, 0.3],
             cylinder: false,
-            bisections: 0,
+            bisections: 2,
         },
         Fidelity::Default => Grid {
             shear_n: 64,
-            shear_times: 1.0,
+            shear_times: 20.0,
             cylinder_n: 10,
-            cylinder_times: 10.0,
-            taus: log_space(1e-4, 1.0, 2),
-            us: vec![0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4],
+            cylinder_times: 20.0,
+            taus: log_space(TAU_MINUS_HALF_MIN, 1.0, 1),
+            us: vec![0.01, 0.02, 0.05, 0.1, 0.2, 0.3],
             cylinder: true,
-            bisections: 4,
+            bisections: 5,
         },
         Fidelity::Full => Grid {
             shear_n: 128,
-            shear_times: 1.0,
+            shear_times: 20.0,
             cylinder_n: 20,
-            cylinder_times: 10.0,
-            taus: log_space(1e-4, 1.0, 4),
-            us: vec![0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4],
+            cylinder_times: 20.0,
+            taus: log_space(TAU_MINUS_HALF_MIN, 1.0, 2),
+            us: vec![0.01, 0.02, 0.03, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3],
             cylinder: true,
             bisections: 5,
         },
@@ -153,6 +187,7 @@ pub fn cylinder_cell(op: &str, n: usize, t: f64, u: f64, times: f64) -> Outcome 
     let operator = match op {
         "bgk" => Operator::Bgk,
         "mrt" => Operator::Mrt,
+        "kbc" => Operator::Kbc,
         _ => Operator::Trt,
     };
     let spec = RunSpec::new(n, Treatment::Staircase, operator, Precision::F64);
@@ -163,15 +198,21 @@ pub fn cylinder_cell(op: &str, n: usize, t: f64, u: f64, times: f64) -> Outcome 
             let finite = out.record.cd.is_finite() && out.record.cl.is_finite();
             Outcome {
                 status: if finite { "stable" } else { "energy grew" },
-                step: None,
+                step: if finite { None } else { Some(steps) },
                 steps,
                 energy_ratio: f64::NAN,
+                max_energy_ratio: f64::NAN,
                 detail: if finite { String::new() } else { "non-finite force".into() },
             }
         }
-        Err(d) => {
-            Outcome { status: "diverged", step: Some(d.step), steps, energy_ratio: f64::NAN, detail: d.to_string() }
-        }
+        Err(d) => Outcome {
+            status: "diverged",
+            step: Some(d.step),
+            steps,
+            energy_ratio: f64::NAN,
+            max_energy_ratio: f64::NAN,
+            detail: d.to_string(),
+        },
     }
 }
 
@@ -179,6 +220,44 @@ fn run_cell(test: &str, op: &str, g: &Grid, t: f64, u: f64) -> Outcome {
     match test {
         "shear-layer" => shear_layer::run(op, g.shear_n, shear_layer::tau(t), u, g.shear_times),
         _ => cylinder_cell(op, g.cylinder_n, t, u, g.cylinder_times),
+    }
+}
+
+/// The smallest stable τ − ½ of map `m` at its velocity index `j`: the grid's bracket, then
+/// `g.bisections` bisections in log(τ − ½).
+fn minimum_tau(m: &StabilityMap, j: usize, g: &Grid) -> MinimumTau {
+    let n = m.tau_minus_half.len();
+    let mut k = n;
+    while k > 0 && m.stable(k - 1, j) {
+        k -= 1;
+    }
+    let grid_t = (k < n).then(|| m.tau_minus_half[k]);
+    let stable_below = (0..k.saturating_sub(1)).any(|i| m.stable(i, j));
+    let (mut refined, mut unstable) = (grid_t, None);
+    if let Some(hi) = grid_t {
+        if k > 0 {
+            let (mut lo, mut hi) = (m.tau_minus_half[k - 1], hi);
+            for _ in 0..g.bisections {
+                let mid = (lo * hi).sqrt();
+                if run_cell(m.test, m.operator, g, mid, m.u[j]).stable() {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            refined = Some(hi);
+            unstable = Some(lo);
+        }
+    }
+    MinimumTau {
+        test: m.test,
+        operator: m.operator,
+        u: m.u[j],
+        grid_tau_minus_half: grid_t,
+        refined_tau_minus_half: refined,
+        unstable_tau_minus_half: unstable,
+        at_floor: grid_t.is_some() && k == 0,
+        stable_below,
     }
 }
 
@@ -191,8 +270,7 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
         tests.push("cylinder");
     }
     for &test in &tests {
-        // TRT with Λ = 1/4 only on the shear layer (the cylinder set-up fixes Λ = 3/16).
-        let ops: &[&'static str] = if test == "shear-layer" { &SHEAR_LAYER_OPERATORS } else { &OPERATORS };
+        let ops: &[&'static str] = if test == "shear-layer" { &SHEAR_LAYER_OPERATORS } else { &CYLINDER_OPERATORS };
         for &op in ops {
             let mut cells = Vec::new();
             for &u in &g.us {
@@ -205,47 +283,19 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
         }
     }
 
-    let mut minimum_tau = Vec::new();
+    let mut minimum = Vec::new();
     for m in &maps {
-        for u in REPORT_VELOCITIES {
-            let Some(j) = m.u.iter().position(|&v| (v - u).abs() < 1e-12) else { continue };
-            let n = m.tau_minus_half.len();
-            // Walk down from the largest τ while stable.
-            let mut k = n;
-            while k > 0 && m.stable(k - 1, j) {
-                k -= 1;
-            }
-            let grid_t = (k < n).then(|| m.tau_minus_half[k]);
-            let stable_below = (0..k.saturating_sub(1)).any(|i| m.stable(i, j));
-            let refined = match grid_t {
-                Some(hi) if k > 0 && g.bisections > 0 => {
-                    let (mut lo, mut hi) = (m.tau_minus_half[k - 1], hi);
-                    for _ in 0..g.bisections {
-                        let mid = (lo * hi).sqrt();
-                        if run_cell(m.test, m.operator, &g, mid, u).stable() {
-                            hi = mid;
-                        } else {
-                            lo = mid;
-                        }
-                    }
-                    Some(hi)
-                }
-                other => other,
-            };
+        for j in 0..m.u.len() {
+            let r = minimum_tau(m, j, &g);
             progress(&format!(
-                "minimum stable τ {} {} u={u}: τ − ½ = {}",
+                "smallest stable τ − ½ {} {} u={}: {}{}",
                 m.test,
                 m.operator,
-                refined.map(format_value).unwrap_or_else(|| "none".into())
+                r.u,
+                r.refined_tau_minus_half.map(format_value).unwrap_or_else(|| "none".into()),
+                if r.at_floor { " (the floor)" } else { "" }
             ));
-            minimum_tau.push(MinimumTau {
-                test: m.test,
-                operator: m.operator,
-                u,
-                grid_tau_minus_half: grid_t,
-                refined_tau_minus_half: refined,
-                stable_below,
-            });
+            minimum.push(r);
         }
     }
 
@@ -264,33 +314,70 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
                     }
                 }
             }
+            // At BGK's bisected limit, which may fall between grid values.
+            let mut limit_violations = Vec::new();
+            for b in minimum.iter().filter(|r| r.test == test && r.operator == "bgk") {
+                let Some(t) = b.refined_tau_minus_half else { continue };
+                let own = minimum.iter().find(|r| r.test == test && r.operator == m.operator && r.u == b.u);
+                // Below its own bisected limit the operator is known stable; otherwise run it.
+                let known = own.and_then(|r| r.refined_tau_minus_half).is_some_and(|o| o <= t);
+                if !known && !run_cell(test, m.operator, &g, t, b.u).stable() {
+                    limit_violations.push((b.u, t));
+                }
+            }
             containment.push(Containment {
                 test,
                 operator: m.operator,
                 bgk_stable_cells: nb,
                 operator_stable_cells: no,
-                contains: violations.is_empty(),
+                contains: violations.is_empty() && limit_violations.is_empty(),
                 violations,
+                limit_violations,
             });
         }
+    }
+
+    let limit =
+        |op: &str, u: f64| minimum.iter().find(|r| r.test == "shear-layer" && r.operator == op && r.u == u).cloned();
+    let mut target = Vec::new();
+    for &u in g.us.iter().filter(|&&u| u <= TARGET_MAX_U + 1e-12) {
+        let (Some(b), Some(k)) = (limit("bgk", u), limit("kbc", u)) else { continue };
+        let (bt, kt) = (b.refined_tau_minus_half, k.refined_tau_minus_half);
+        let factor = match (bt, kt) {
+            (Some(b), Some(k)) => Some(b / k),
+            _ => None,
+        };
+        target.push(TargetRow {
+            u,
+            bgk: bt,
+            kbc: kt,
+            factor,
+            factor_is_lower_bound: k.at_floor,
+            met: factor.is_some_and(|f| f >= TARGET_FACTOR),
+        });
     }
 
     let particles = particles::run(fidelity, progress);
 
     let notes = vec![
         format!(
-            "shear layer: {n} × {n} doubly periodic, κ = {}, δ = {}, {} convective time(s) N/U, f64; stable = no divergence and kinetic energy at most {}× its start",
+            "shear layer: {n} × {n} doubly periodic, κ = {}, δ = {}, {} convective times N/U, f64; stable = no divergence and kinetic energy never above {}× its start ({} samples per N/U)",
             shear_layer::KAPPA,
             shear_layer::DELTA,
             g.shear_times,
             shear_layer::ENERGY_GROWTH_LIMIT,
+            shear_layer::ENERGY_SAMPLES_PER_TIME,
             n = g.shear_n
         ),
         format!(
-            "cylinder: Schäfer–Turek channel at {} cells per diameter, staircase walls, peak inflow u, Re = Ū D/ν = 2uN/(τ − ½), sin² ramp over 2 D/Ū, run for {} D/Ū, f64",
+            "cylinder: Schäfer–Turek channel at {} cells per diameter, staircase walls, peak inflow u, Re = Ū D/ν = 2uN/(τ − ½), sin² ramp over 2 D/Ū, run for {} D/Ū, f64; stable = no divergence and finite forces",
             g.cylinder_n, g.cylinder_times
         ),
-        "operators: BGK; TRT with Λ = 3/16; MRT (Lallemand & Luo) with s_e = 1.64, s_ε = 1.54, s_q from Λ = 3/16 — the scene defaults; on the shear layer also TRT with Λ = 1/4 (trt-1/4), TRT with τ⁻ = 1 fixed, i.e. Λ = (τ − ½)/2 (trt-odd-1), and MRT with Lallemand & Luo's fixed rates s_e = 1.64, s_ε = 1.54, s_q = 1.9 (mrt-ll)".into(),
+        format!(
+            "smallest stable τ − ½: bisection in log(τ − ½) ({} steps) inside the map's bracket, searched down to {}",
+            g.bisections, TAU_MINUS_HALF_MIN
+        ),
+        "operators: BGK; TRT with Λ = 3/16; MRT (Lallemand & Luo) with s_e = 1.64, s_ε = 1.54, s_q from Λ = 3/16 — the scene defaults; KBC (Karlin, Bösch & Chikatamarla 2014, N1); on the shear layer also TRT with Λ = 1/4 (trt-1/4), TRT with τ⁻ = 1 fixed, i.e. Λ = (τ − ½)/2 (trt-odd-1), and MRT with Lallemand & Luo's fixed rates s_e = 1.64, s_ε = 1.54, s_q = 1.9 (mrt-ll)".into(),
     ];
     StabilityStudy {
         provenance: None,
@@ -299,9 +386,11 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
         shear_layer_convective_times: g.shear_times,
         cylinder_n: g.cylinder_n,
         cylinder_convective_times: g.cylinder_times,
+        bisections: g.bisections,
         maps,
-        minimum_tau,
+        minimum_tau: minimum,
         containment,
+        target,
         particles,
         notes,
     }
@@ -364,36 +453,75 @@ pub fn markdown(study: &StabilityStudy, charts: &[String]) -> String {
     for n in &study.notes {
         s.push_str(&format!("- {n}\n"));
     }
-    s.push_str("\n### Minimum stable τ\n\n");
-    s.push_str("Smallest τ from which every larger τ of the grid is stable, refined by bisection in log(τ − ½).\n\n");
-    s.push_str("| Test | Operator | u | τ_min − ½ (grid) | τ_min − ½ (refined) | τ_min | Stable again below? |\n");
-    s.push_str("|---|---|---:|---:|---:|---:|---|\n");
-    for m in &study.minimum_tau {
-        let f = |v: Option<f64>| v.map(format_value).unwrap_or_else(|| "none stable".into());
-        s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} |\n",
-            m.test,
-            m.operator,
-            m.u,
-            f(m.grid_tau_minus_half),
-            f(m.refined_tau_minus_half),
-            m.refined_tau_minus_half.map(|t| format!("{:.6}", 0.5 + t)).unwrap_or_else(|| "—".into()),
-            if m.stable_below { "yes" } else { "no" }
-        ));
+    for test in ["shear-layer", "cylinder"] {
+        let rows: Vec<&MinimumTau> = study.minimum_tau.iter().filter(|m| m.test == test).collect();
+        let Some(first) = rows.first() else { continue };
+        let us: Vec<f64> = rows.iter().filter(|m| m.operator == first.operator).map(|m| m.u).collect();
+        s.push_str(&format!("\n### Smallest stable τ − ½, {test}\n\n"));
+        s.push_str("Bisected in log(τ − ½); `≤ x` when stable at the smallest value searched, `—` when not stable even at τ − ½ = 1.\n\n");
+        s.push_str("| Operator |");
+        for u in &us {
+            s.push_str(&format!(" u = {u} |"));
+        }
+        s.push_str("\n|---|");
+        s.push_str(&"---:|".repeat(us.len()));
+        s.push('\n');
+        let mut ops: Vec<&str> = Vec::new();
+        for m in &rows {
+            if !ops.contains(&m.operator) {
+                ops.push(m.operator);
+            }
+        }
+        for op in ops {
+            s.push_str(&format!("| {op} |"));
+            for u in &us {
+                let cell =
+                    rows.iter().find(|m| m.operator == op && m.u == *u).map(|m| match m.refined_tau_minus_half {
+                        Some(t) if m.at_floor => format!("≤ {}", format_value(t)),
+                        Some(t) => {
+                            format!("{}{}", format_value(t), if m.stable_below { " (stable again below)" } else { "" })
+                        }
+                        None => "—".into(),
+                    });
+                s.push_str(&format!(" {} |", cell.unwrap_or_default()));
+            }
+            s.push('\n');
+        }
     }
-    s.push_str("\n### Do TRT and MRT contain BGK's stable region?\n\n");
-    s.push_str("| Test | Operator | Stable cells (BGK) | Stable cells (operator) | Contains BGK's region | Cells stable with BGK only (τ − ½, u) |\n");
-    s.push_str("|---|---|---:|---:|---|---|\n");
+    if !study.target.is_empty() {
+        s.push_str(&format!(
+            "\n### Target: KBC's limit ≥ {TARGET_FACTOR}× below BGK's at every u ≤ {TARGET_MAX_U} (shear layer)\n\n"
+        ));
+        s.push_str("| u | BGK τ − ½ | KBC τ − ½ | BGK ÷ KBC | Met |\n|---:|---:|---:|---:|---|\n");
+        let f = |v: Option<f64>| v.map(format_value).unwrap_or_else(|| "—".into());
+        for t in &study.target {
+            s.push_str(&format!(
+                "| {} | {} | {} | {}{} | {} |\n",
+                t.u,
+                f(t.bgk),
+                f(t.kbc),
+                if t.factor_is_lower_bound { "≥ " } else { "" },
+                t.factor.map(|x| format!("{x:.1}")).unwrap_or_else(|| "—".into()),
+                if t.met { "yes" } else { "**no**" }
+            ));
+        }
+    }
+    s.push_str("\n### Does each operator contain BGK's stable region?\n\n");
+    s.push_str("On the map's cells and at BGK's bisected limit at every u.\n\n");
+    s.push_str("| Test | Operator | Stable cells (BGK) | Stable cells (operator) | Contains BGK's region | Cells stable with BGK only (τ − ½, u) | Unstable at BGK's limit (u, τ − ½) |\n");
+    s.push_str("|---|---|---:|---:|---|---|---|\n");
     for c in &study.containment {
         let v: Vec<String> = c.violations.iter().map(|(t, u)| format!("({}, {u})", format_value(*t))).collect();
+        let l: Vec<String> = c.limit_violations.iter().map(|(u, t)| format!("({u}, {})", format_value(*t))).collect();
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             c.test,
             c.operator,
             c.bgk_stable_cells,
             c.operator_stable_cells,
             if c.contains { "yes" } else { "**no**" },
-            if v.is_empty() { "—".into() } else { v.join(" ") }
+            if v.is_empty() { "—".into() } else { v.join(" ") },
+            if l.is_empty() { "—".into() } else { l.join(" ") }
         ));
     }
     s.push('\n');
