@@ -274,6 +274,10 @@ fn assemble_particles(
             .map_err(SimulationError::Dem)?;
         if p.fixed {
             d = d.fixed();
+        } else if p.density < crate::particles::virtual_mass::BELOW_RATIO * s.fluid.density {
+            d = d
+                .with_virtual_mass(crate::particles::virtual_mass::COEFFICIENT, s.fluid.density)
+                .map_err(SimulationError::Dem)?;
         }
         discs.push(d);
     }

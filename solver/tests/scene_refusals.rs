@@ -33,15 +33,16 @@ fn zero_or_negative_normal_stiffness_is_refused_with_the_reason() {
 }
 
 #[test]
-fn discs_lighter_than_the_fluid_are_refused_unless_fixed() {
-    let e = error_of(&settling_with(|v| v["particles"][0]["density"] = json!(500.0)));
+fn discs_lighter_than_half_the_fluid_are_refused_unless_fixed() {
+    let e = error_of(&settling_with(|v| v["particles"][0]["density"] = json!(499.0)));
     assert_eq!(e.field, "particles[0].density");
-    assert!(e.message.contains("lighter than the fluid"), "{e}");
+    assert!(e.message.contains("ρ_s/ρ_f ≥ 0.5") && e.message.contains("diverged below ρ_s/ρ_f = 0.913"), "{e}");
     accepted(&settling_with(|v| {
-        v["particles"][0]["density"] = json!(500.0);
+        v["particles"][0]["density"] = json!(100.0);
         v["particles"][0]["fixed"] = json!(true);
     }));
-    // Neutrally buoyant is accepted.
+    // Light discs down to half the fluid's density run with the virtual mass (light_discs.rs).
+    accepted(&settling_with(|v| v["particles"][0]["density"] = json!(500.0)));
     accepted(&settling_with(|v| v["particles"][0]["density"] = json!(1000.0)));
 }
 

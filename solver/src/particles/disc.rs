@@ -31,6 +31,8 @@ pub struct Disc {
     inertia: f64,
     fixed: bool,
     removed: bool,
+    /// Virtual mass per volume C_V ρ_f (kg/m³).
+    virtual_density: f64,
 }
 
 impl Disc {
@@ -53,6 +55,7 @@ impl Disc {
             inertia: 0.0,
             fixed: false,
             removed: false,
+            virtual_density: 0.0,
         };
         disc.update_mass();
         Ok(disc)
@@ -91,6 +94,34 @@ impl Disc {
         self.velocity = Vector::zeros();
         self.angular_velocity = 0.0;
         self
+    }
+
+    /// The same disc with a virtual mass `coefficient` × ρ_f V (kg) and virtual moment of
+    /// inertia `coefficient` × ρ_f V r²/2 (kg·m²) for a fluid of density `fluid_density`
+    /// (kg/m³): the stabilisation of an explicitly coupled light particle of Schwarz, Kempe &
+    /// Fröhlich (2015, J. Comput. Phys. 281, Eq. 10), (m + m_v) dU/dt = F + m_v a_lagged, see
+    /// [`DemSystem::advance`](super::DemSystem::advance). 0 (the default) switches it off.
+    pub fn with_virtual_mass(mut self, coefficient: f64, fluid_density: f64) -> Result<Self, DemError> {
+        let c = super::error::non_negative("virtual_mass.coefficient", coefficient)?;
+        let rho = super::error::non_negative("fluid_density", fluid_density)?;
+        self.virtual_density = c * rho;
+        Ok(self)
+    }
+
+    /// The virtual mass m_v = C_V ρ_f V (kg; 0 unless set by
+    /// [`with_virtual_mass`](Self::with_virtual_mass)).
+    pub fn virtual_mass(&self) -> f64 {
+        self.virtual_density * self.volume()
+    }
+
+    /// The virtual moment of inertia I_v = m_v r²/2 (kg·m²).
+    pub fn virtual_inertia(&self) -> f64 {
+        0.5 * self.virtual_mass() * self.radius * self.radius
+    }
+
+    /// Removes the virtual mass (the bare explicit coupling; the light-disc study measures it).
+    pub fn clear_virtual_mass(&mut self) {
+        self.virtual_density = 0.0;
     }
 
     fn update_mass(&mut self) {

@@ -13,13 +13,14 @@
 
 use super::{Disc, Vector};
 
-/// Half a velocity update: v += (Δt/2) F/m, ω += (Δt/2) T/I.
+/// Half a velocity update: v += (Δt/2) F/(m + m_v), ω += (Δt/2) T/(I + I_v), with the disc's
+/// virtual mass m_v and inertia I_v (0 unless set, see [`Disc::with_virtual_mass`]).
 pub(crate) fn kick(disc: &mut Disc, force: Vector, torque: f64, half_dt: f64) {
     if !disc.is_moving() {
         return;
     }
-    disc.velocity += force * (half_dt / disc.mass());
-    disc.angular_velocity += torque * (half_dt / disc.moment_of_inertia());
+    disc.velocity += force * (half_dt / (disc.mass() + disc.virtual_mass()));
+    disc.angular_velocity += torque * (half_dt / (disc.moment_of_inertia() + disc.virtual_inertia()));
 }
 
 /// A position update with the current (half-step) velocity: x += Δt v, θ += Δt ω.

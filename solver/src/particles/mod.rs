@@ -48,6 +48,7 @@ pub mod outlet;
 pub mod periodic;
 mod surface;
 pub mod system;
+pub mod virtual_mass;
 pub mod wall;
 
 /// A 2D vector of `f64` (m, m/s, N, … as the context says).

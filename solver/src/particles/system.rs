@@ -5,6 +5,7 @@ use super::error::{finite, non_negative, positive, DemError};
 use super::integrator::{drift, kick};
 use super::neighbours::{centre_normal, Neighbours, SweepAndPrune};
 use super::surface::{cross, obstacle_contacts, Ledger};
+use super::virtual_mass;
 use super::{Disc, Obstacle, Outlet, Periodicity, Removal, Vector, Wall};
 use std::collections::HashMap;
 
@@ -183,6 +184,10 @@ pub struct DemSystem {
     time: f64,
     steps: u64,
     last_stats: StepStats,
+    /// Velocity and angular velocity of each disc at the start of the last `advance`.
+    advance_start: Vec<(Vector, f64)>,
+    /// The held loads plus the virtual-mass terms of the current `advance`.
+    virtual_loads: Vec<ExternalLoad>,
 }
 
 impl DemSystem {
@@ -209,6 +214,8 @@ impl DemSystem {
             time: 0.0,
             steps: 0,
             last_stats: StepStats::EMPTY,
+            advance_start: Vec::new(),
+            virtual_loads: Vec::new(),
         })
     }
 
@@ -315,6 +322,14 @@ impl DemSystem {
 
     /// Sub-cycling: `substeps` (≥ 1) steps of `dt_total / substeps` (s) with the same held
     /// `external` loads. Returns the bookkeeping merged over the sub-steps.
+    ///
+    /// A disc with a virtual mass m_v (see [`Disc::with_virtual_mass`]) is advanced with
+    /// (m + m_v) dU/dt = F + m_v a_lagged, a_lagged = (U^n − U^{n−1})/Δt_total from its
+    /// velocities at the start of this and of the previous call (likewise for the spin with
+    /// I_v): an explicit load whose fluid part carries −ρ_f V a_lagged (the fluid inside a PSM
+    /// disc follows it one fluid step late) makes U^{n+1} − U^n = −(ρ_f/ρ_s)(U^n − U^{n−1}),
+    /// unstable for ρ_s < ρ_f; the virtual term cancels it (Schwarz, Kempe & Fröhlich 2015) and
+    /// vanishes in steady motion, so terminal states are unchanged.
     pub fn advance(
         &mut self,
         dt_total: f64,
@@ -327,10 +342,29 @@ impl DemSystem {
         positive("dt_total", dt_total)?;
         let dt = dt_total / substeps as f64;
         let mut stats = StepStats::EMPTY;
-        for _ in 0..substeps {
-            stats = stats.merge(self.step(dt, external)?);
+        if !self.discs.iter().any(|d| d.virtual_mass() > 0.0) {
+            for _ in 0..substeps {
+                stats = stats.merge(self.step(dt, external)?);
+            }
+            return Ok(stats);
         }
-        Ok(stats)
+        if !external.is_empty() && external.len() != self.discs.len() {
+            return Err(DemError::LoadCount { expected: self.discs.len(), found: external.len() });
+        }
+        let mut loads = std::mem::take(&mut self.virtual_loads);
+        virtual_mass::held_loads(&self.discs, external, dt_total, &mut self.advance_start, &mut loads);
+        let mut result = Ok(());
+        for _ in 0..substeps {
+            match self.step(dt, &loads) {
+                Ok(s) => stats = stats.merge(s),
+                Err(e) => {
+                    result = Err(e);
+                    break;
+                }
+            }
+        }
+        self.virtual_loads = loads;
+        result.map(|()| stats)
     }
 
     /// Forces and torques (gravity, damping, contacts) at the current positions, with

@@ -7,6 +7,17 @@ use super::{
 };
 use crate::particles::{Obstacle, Periodicity, Vector};
 
+/// Lightest moving disc accepted, as ρ_s/ρ_f: the lightest at which `lbdem study light-discs`
+/// verified the virtual-mass coupling (a disc rising at 0.5 reaches the terminal speed of one
+/// settling at 1.5 within 0.01 %, SC1 and SC2, 4 and 6 cells per radius).
+pub const LIGHTEST_RATIO: f64 = 0.5;
+/// The bare explicit coupling's stability threshold in ρ_s/ρ_f measured by bisection (upper
+/// end of the bracket) at 6 cells per radius: SC1 between 0.903 and 0.913, SC2 between 0.866
+/// and 0.875 (at 4 cells SC1 between 0.838 and 0.875). Above ρ_s = ρ_f the paper's scheme runs
+/// unchanged; below, the virtual mass is added ([`crate::particles::virtual_mass`]).
+pub const BARE_THRESHOLD: f64 = 0.913;
+pub const BARE_THRESHOLD_SC2: f64 = 0.875;
+
 /// Checks `particles` and `dem` (nothing to check without particles) and returns the number
 /// of DEM sub-steps per fluid step; warnings are appended to `warnings`.
 pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<usize, SceneError> {
@@ -95,12 +106,15 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
                 format!("sc3 is for fixed discs only, and {f} moves: its force on a moving disc grows by 1 + 2ρ_f/ρ_s every step (the run diverges within tens of steps); use sc1 or sc2, or set {f}.fixed"),
             ));
         }
-        if !p.fixed && p.density < s.fluid.density {
+        if !p.fixed && p.density < LIGHTEST_RATIO * s.fluid.density {
             return Err(SceneError::new(
                 format!("{f}.density"),
                 format!(
-                    "is {} kg/m³, lighter than the fluid ({} kg/m³): moving discs with ρ_s/ρ_f < 1 are not supported — the explicit PSM coupling diverged for a light disc (ρ_s/ρ_f = 0.5 reached the lattice sound speed at step 22) and the stability study measured only ρ_s/ρ_f ≥ 1.01; set {f}.fixed or use ρ_s ≥ ρ_f",
-                    p.density, s.fluid.density
+                    "is {} kg/m³, ρ_s/ρ_f = {:.3}: a moving disc needs ρ_s/ρ_f ≥ {LIGHTEST_RATIO} (ρ_s ≥ {} kg/m³), the lightest verified; set {f}.fixed or use a heavier disc. The bare explicit coupling diverged below ρ_s/ρ_f = {BARE_THRESHOLD} (SC1; SC2 {BARE_THRESHOLD_SC2}) at 6 cells per radius (`lbdem study light-discs`); discs lighter than the fluid get a virtual mass ρ_f V, with which a disc rising at {LIGHTEST_RATIO} reached the terminal speed of one settling at {} within 0.01 %",
+                    p.density,
+                    p.density / s.fluid.density,
+                    LIGHTEST_RATIO * s.fluid.density,
+                    2.0 - LIGHTEST_RATIO
                 ),
             ));
         }

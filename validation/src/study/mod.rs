@@ -7,6 +7,7 @@ pub mod accuracy;
 mod accuracy_report;
 pub mod error_model;
 pub mod families;
+pub mod light_discs;
 pub mod pareto;
 pub mod particles;
 pub mod shear_layer;
@@ -37,6 +38,8 @@ pub enum Which {
     Accuracy,
     /// Stability maps per operator, minimum stable τ, particles at the extremes.
     Stability,
+    /// The lightest moving disc the explicit coupling carries, and the virtual-mass fix.
+    LightDiscs,
 }
 
 /// Why a study could not write its results.
@@ -117,6 +120,11 @@ pub fn command(which: Which, fidelity: Fidelity, out: &Path) -> Outcome {
                 );
             }
             stability::write(&study, out)
+        }
+        Which::LightDiscs => {
+            let mut study = light_discs::run(fidelity, &progress);
+            study.provenance = Some(recorder.finish());
+            light_discs::write(&study, out)
         }
     };
     if let Err(e) = written.and_then(|()| report::write_readme(out, &[], &[]).map_err(StudyError::from)) {
