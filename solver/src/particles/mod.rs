@@ -46,6 +46,7 @@ pub mod neighbours;
 pub mod obstacle;
 pub mod outlet;
 pub mod periodic;
+mod reaction;
 mod surface;
 pub mod system;
 pub mod virtual_mass;

@@ -7,6 +7,7 @@ pub mod cylinder_2d2;
 pub mod cylinder_setup;
 pub mod dkt;
 pub mod poiseuille;
+pub mod sedimentation_bed;
 pub mod settling;
 pub mod support;
 pub mod taylor_green;
@@ -148,6 +149,7 @@ pub fn all() -> Vec<Box<dyn Case>> {
         Box::new(settling::SettlingPaper),
         Box::new(settling::SettlingChannel4),
         Box::new(dkt::DktPaper),
+        Box::new(sedimentation_bed::SedimentationBed),
     ]
 }
 
