@@ -19,6 +19,7 @@
 
 pub mod bandwidth;
 pub mod competitor;
+pub mod discs;
 pub mod instructions;
 mod output;
 pub mod probe;
@@ -384,6 +385,8 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             overheads.push(overhead_group::<f64>(n, threads, pool, &s)?);
         }
     }
+    let disc_cost = discs::measure(quick, &|m| progress(m, &started))?;
+    discs::write(&disc_cost, &recorder.finish(), out)?;
     let mut instructions = Vec::new();
     if instructions::valgrind_available() {
         let which: Vec<(&str, &str)> = if quick {

@@ -86,6 +86,12 @@ impl BedSetup {
             Fidelity::Default => (50, 128, 16.0),
             Fidelity::Full => (500, 384, 40.0),
         };
+        Self::with_discs(discs, width_cells, duration)
+    }
+
+    /// `discs` discs in a box `width_cells` wide (its height follows: the bed at a packing
+    /// fraction of 0.7 below the initial lattice), run for at most `duration` (s).
+    pub fn with_discs(discs: usize, width_cells: usize, duration: f64) -> Self {
         let width = width_cells as f64 * DX;
         let columns = (width / PITCH).floor() as usize;
         let rows = discs.div_ceil(columns);
