@@ -46,8 +46,10 @@ pub mod neighbours;
 pub mod obstacle;
 pub mod outlet;
 pub mod periodic;
+mod reaction;
 mod surface;
 pub mod system;
+pub mod virtual_mass;
 pub mod wall;
 
 /// A 2D vector of `f64` (m, m/s, N, … as the context says).
