@@ -99,7 +99,7 @@ impl Disc {
     /// The same disc with a virtual mass `coefficient` × ρ_f V (kg) and virtual moment of
     /// inertia `coefficient` × ρ_f V r²/2 (kg·m²) for a fluid of density `fluid_density`
     /// (kg/m³): the stabilisation of an explicitly coupled light particle of Schwarz, Kempe &
-    /// Fröhlich (2015, J. Comput. Phys. 281, Eq. 10), (m + m_v) dU/dt = F + m_v a_lagged, see
+    /// Fröhlich (2015, J. Comput. Phys. 281), (m + m_v) dU/dt = F + m_v a_lagged, see
     /// [`DemSystem::advance`](super::DemSystem::advance). 0 (the default) switches it off.
     pub fn with_virtual_mass(mut self, coefficient: f64, fluid_density: f64) -> Result<Self, DemError> {
         let c = super::error::non_negative("virtual_mass.coefficient", coefficient)?;

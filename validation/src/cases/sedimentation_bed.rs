@@ -332,7 +332,7 @@ impl Case for SedimentationBed {
                 "largest contact overlap over the run / small radius",
                 run.max_overlap / R_SMALL,
                 OVERLAP_TOLERANCE,
-                "a resolved-particle DEM keeps overlaps to about 1 % of the radius (e.g. Kempe & Fröhlich 2012 size their contact stiffness for it)",
+                "1 % of the radius as asked of the many-disc case; k_n = 5e6 N/m is chosen for it (a contact under the weight of the whole column of the 500-disc bed, ≈ 10 N/m, then overlaps by ≈ 2e-6 m, 0.05 % of the small radius)",
             ),
             Check::at_most(
                 "fastest disc at the end / peak mean settling speed",
