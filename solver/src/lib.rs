@@ -6,6 +6,7 @@
 
 pub mod coupling;
 pub mod fluid;
+pub mod initial_field;
 pub mod lattice;
 pub mod particles;
 pub mod real;

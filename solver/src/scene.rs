@@ -6,6 +6,7 @@
 //! spans [0, nx Δx] × [0, ny Δx]; the walls of the domain sides sit on its edges (halfway
 //! bounce-back), node (i, j) has its centre at ((i + ½) Δx, (j + ½) Δx).
 
+pub use crate::initial_field::InitialField;
 use crate::lattice::CS2;
 pub use crate::time_profile::TimeProfile;
 use crate::units::{tau_from_viscosity, viscosity_from_tau, UnitSystem};
@@ -341,6 +342,9 @@ pub struct Scene {
     /// Initial fluid velocity (m/s).
     #[serde(default)]
     pub initial_velocity: [f64; 2],
+    /// A named analytical initial field instead of the uniform `initial_velocity`.
+    #[serde(default)]
+    pub initial_field: Option<InitialField>,
     pub boundaries: BoundariesSpec,
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
@@ -423,6 +427,7 @@ const TOP_LEVEL: &[&str] = &[
     "body_force",
     "body_force_profile",
     "initial_velocity",
+    "initial_field",
     "boundaries",
     "obstacles",
     "particles",
@@ -486,6 +491,7 @@ struct SectionProbe {
     body_force: Option<[f64; 2]>,
     body_force_profile: Option<TimeProfile>,
     initial_velocity: Option<[f64; 2]>,
+    initial_field: Option<InitialField>,
     boundaries: Option<BoundariesSpec>,
     obstacles: Option<Vec<ObstacleSpec>>,
     particles: Option<Vec<ParticleSpec>>,

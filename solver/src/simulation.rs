@@ -161,6 +161,12 @@ impl<T: Real> Simulation<T> {
         if u0 != [0.0, 0.0] {
             fluid.initialise(|_, _| (1.0, u0[0], u0[1]));
         }
+        if let Some(field) = &s.initial_field {
+            let amplitude = match field {
+                crate::initial_field::InitialField::TaylorGreen { amplitude } => units.velocity_to_lattice(*amplitude),
+            };
+            fluid.initialise_populations(|i, j| field.populations(i, j, nx, ny, d.tau, amplitude));
+        }
         // `check` made every velocity side share one ramp or profile.
         let (ramp, inflow_profile) = [&b.west, &b.east, &b.south, &b.north]
             .iter()

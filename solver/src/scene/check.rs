@@ -108,6 +108,14 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     let mut inflow_timing: Option<(String, (u64, Option<TimeProfile>))> = None;
     let mut u_max: f64 = s.initial_velocity[0].hypot(s.initial_velocity[1]);
     let mut mach_field = "initial_velocity".to_string();
+    if let Some(f) = &s.initial_field {
+        if s.initial_velocity != [0.0, 0.0] {
+            return Err(SceneError::new("initial_field", "give either `initial_velocity` or `initial_field`"));
+        }
+        f.check([&b.west, &b.east, &b.south, &b.north].iter().all(|x| periodic(x)))?;
+        u_max = f.max_speed(s.lattice.nodes);
+        mach_field = "initial_field".into();
+    }
     for (name, side) in sides {
         let field = format!("boundaries.{name}");
         let speed = match side {
@@ -133,12 +141,14 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
                 };
                 let timing = (ramp.to_bits(), profile.clone());
                 match &inflow_timing {
-                    Some((other, t)) if *t != timing => return Err(SceneError::new(
-                        field.clone(),
-                        format!(
+                    Some((other, t)) if *t != timing => {
+                        return Err(SceneError::new(
+                            field.clone(),
+                            format!(
                             "every velocity side follows one time profile; `{other}` has another `ramp` or `profile`"
                         ),
-                    )),
+                        ))
+                    }
                     Some(_) => {}
                     None => inflow_timing = Some((field.clone(), timing)),
                 }

@@ -58,8 +58,7 @@ fn couette_run(
     let max_steps = (60.0 * decay) as u64 + 5000;
     let mut scene = scene(name, collision, tau, h, u_wall, max_steps);
     let mut sim = simulation(&scene)?;
-    let (steps, change, seconds) =
-        run_scene_to_steady(&mut sim, |s| profile_ux(&s.fluid, 0), 500, 1e-15, max_steps)?;
+    let (steps, change, seconds) = run_scene_to_steady(&mut sim, |s| profile_ux(&s.fluid, 0), 500, 1e-15, max_steps)?;
     // The saved scene runs exactly the steps this run took.
     scene.duration = steps as f64;
     save_scene(case_dir, &scene)?;
@@ -90,10 +89,7 @@ impl Case for Couette {
             let ops = [
                 ("bgk", serde_json::json!({"operator": "bgk"})),
                 ("trt", serde_json::json!({"operator": "trt", "magic": 0.25})),
-                (
-                    "mrt-shear",
-                    serde_json::json!({"operator": "mrt", "s_e": 1.0 / tau, "s_eps": 1.0 / tau, "s_q": 1.9}),
-                ),
+                ("mrt-shear", serde_json::json!({"operator": "mrt", "s_e": 1.0 / tau, "s_eps": 1.0 / tau, "s_q": 1.9})),
             ];
             for (name, op) in ops {
                 (ctx.progress)(0.0, &format!("{name} τ={tau}"));

@@ -103,6 +103,7 @@ pub fn dkt_scene(centres: &[[f64; 2]], duration: f64, refine: usize) -> Scene {
         body_force: None,
         body_force_profile: None,
         initial_velocity: [0.0, 0.0],
+        initial_field: None,
         boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
         obstacles: vec![],
         particles: centres

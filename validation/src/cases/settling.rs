@@ -129,6 +129,7 @@ impl SettlingSetup {
             body_force: None,
             body_force_profile: None,
             initial_velocity: [0.0, 0.0],
+            initial_field: None,
             boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
             obstacles: vec![],
             particles: vec![ParticleSpec {

@@ -2,18 +2,20 @@
 //! u = −U₀ cos kx sin ky e^{−2νk²t}, v = U₀ sin kx cos ky e^{−2νk²t},
 //! p = p₀ − (ρU₀²/4)(cos 2kx + cos 2ky) e^{−4νk²t}, k = 2π/N.
 //! Diffusive scaling (τ fixed, U₀ ∝ 1/N, steps ∝ N²) makes the velocity error second order.
-//! Initialised with the equilibrium plus the Chapman–Enskog non-equilibrium part, so the start
-//! adds no first-order error.
+//! Each run is a scene started from the `taylor_green` initial field (the equilibrium plus the
+//! Chapman–Enskog non-equilibrium part, so the start adds no first-order error), saved under
+//! `scenes/` in the case's directory.
 //!
 //! TRT and MRT run with Λ = 1/4 here (no walls, so the wall-exact 3/16 buys nothing). With
 //! Λ = 3/16 their error is 2–10× smaller than BGK's but not yet in its asymptotic range at
 //! N = 256 (observed orders 1.85–1.88): those runs are recorded as a series, not checked.
 
-use super::support::{fit_order, relative_l2};
+use super::support::{fit_order, relative_l2, save_scene, simulation};
 use super::{Case, CaseError, Fidelity, RunContext, Throughput};
 use crate::results::{CaseResult, Check, Series};
-use solver::fluid::{Bgk, CollisionOperator, Fluid, Mrt, Sides, Trt};
-use solver::lattice::{equilibrium, CS2, E, Q, W};
+use solver::fluid::Fluid;
+use solver::lattice::CS2;
+use solver::scene::Scene;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -27,14 +29,33 @@ const U0_AT_16: f64 = 0.01;
 /// Magic parameter of TRT and MRT in this case.
 const MAGIC: f64 = 0.25;
 
-/// The operator called `name` ("bgk", "trt", "mrt", or "trt-3/16").
-pub fn operator(name: &str, tau: f64) -> CollisionOperator<f64> {
+/// The scene collision of the operator called `name` ("bgk", "trt", "mrt", or "trt-3/16").
+pub fn collision(name: &str) -> serde_json::Value {
     match name {
-        "bgk" => CollisionOperator::Bgk(Bgk::new(tau)),
-        "trt" => CollisionOperator::Trt(Trt::new(tau, MAGIC)),
-        "trt-3/16" => CollisionOperator::Trt(Trt::new(tau, 3.0 / 16.0)),
-        _ => CollisionOperator::Mrt(Mrt::new(tau, 1.64, 1.54, Mrt::<f64>::s_q_from_magic(tau, MAGIC))),
+        "bgk" => serde_json::json!({"operator": "bgk"}),
+        "trt" => serde_json::json!({"operator": "trt", "magic": MAGIC}),
+        "trt-3/16" => serde_json::json!({"operator": "trt", "magic": 3.0 / 16.0}),
+        _ => serde_json::json!({"operator": "mrt", "s_e": 1.64, "s_eps": 1.54, "magic": MAGIC}),
     }
+}
+
+/// The scene of one run in lattice units (Δx = Δt = 1 m, s; ρ = 1 kg/m³): `n` × `n` nodes,
+/// periodic, starting from the vortex of amplitude `u0`, for `steps` steps.
+pub fn scene(op_name: &str, n: usize, tau: f64, u0: f64, steps: u64) -> Scene {
+    let text = serde_json::json!({
+        "name": format!("taylor-green-{}-n{n}", op_name.replace('/', "_")),
+        "lattice": { "nodes": [n, n], "dx": 1.0, "dt": 1.0 },
+        "duration": steps as f64,
+        "fluid": { "density": 1.0, "tau": tau },
+        "collision": collision(op_name),
+        "initial_field": { "type": "taylor_green", "amplitude": u0 },
+        "boundaries": {
+            "west": { "type": "periodic" }, "east": { "type": "periodic" },
+            "south": { "type": "periodic" }, "north": { "type": "periodic" }
+        },
+        "output": { "every": (steps / 20).max(1) as f64, "vtk": false }
+    });
+    Scene::from_json(&text.to_string()).expect("the Taylor–Green scene is well formed")
 }
 
 /// The outcome of one resolution.
@@ -49,8 +70,15 @@ pub struct TgRun {
     pub amplitudes: Vec<f64>,
 }
 
-/// Runs the vortex at N nodes per side for one e-folding time of the velocity amplitude.
-pub fn run_tg(op_name: &str, n: usize, tau: f64, u0: f64) -> Result<TgRun, CaseError> {
+/// Runs the vortex at N nodes per side for one e-folding time of the velocity amplitude; the
+/// scene is saved under `case_dir/scenes/` when a directory is given.
+pub fn run_tg(
+    case_dir: Option<&std::path::Path>,
+    op_name: &str,
+    n: usize,
+    tau: f64,
+    u0: f64,
+) -> Result<TgRun, CaseError> {
     let nu = CS2 * (tau - 0.5);
     let k = 2.0 * PI / n as f64;
     let exact = |x: f64, y: f64, t: f64| {
@@ -60,32 +88,13 @@ pub fn run_tg(op_name: &str, n: usize, tau: f64, u0: f64) -> Result<TgRun, CaseE
         let p = -(u0 * u0 / 4.0) * ((2.0 * k * x).cos() + (2.0 * k * y).cos()) * d * d;
         (u, v, p)
     };
-    let mut fluid = Fluid::<f64>::new(n, n, operator(op_name, tau), &Sides::periodic(), None, None);
-    fluid.initialise_populations(|i, j| {
-        let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
-        let (u, v, p) = exact(x, y, 0.0);
-        let rho = 1.0 + p / CS2;
-        // ∂_a u_b of the exact field.
-        let (cx, sx, cy, sy) = ((k * x).cos(), (k * x).sin(), (k * y).cos(), (k * y).sin());
-        let grad = [[u0 * k * sx * sy, u0 * k * cx * cy], [-u0 * k * cx * cy, -u0 * k * sx * sy]];
-        let feq = equilibrium(rho, u, v);
-        let mut f = [0.0; Q];
-        for q in 0..Q {
-            let e = [E[q][0] as f64, E[q][1] as f64];
-            let mut qd = 0.0;
-            for a in 0..2 {
-                for b in 0..2 {
-                    qd += e[a] * e[b] * grad[a][b];
-                }
-            }
-            // Stored populations are post-collision: f* = f^eq + (1 − 1/τ) f^neq.
-            let fneq = -tau * W[q] * rho / CS2 * qd;
-            f[q] = feq[q] + (1.0 - 1.0 / tau) * fneq;
-        }
-        f
-    });
     let expected_rate = 2.0 * nu * k * k;
     let steps = (1.0 / expected_rate).round() as u64;
+    let scene = scene(op_name, n, tau, u0, steps);
+    if let Some(dir) = case_dir {
+        save_scene(dir, &scene)?;
+    }
+    let mut sim = simulation(&scene)?;
     let samples = 20u64;
     let mut times = Vec::new();
     let mut amplitudes = Vec::new();
@@ -114,12 +123,12 @@ pub fn run_tg(op_name: &str, n: usize, tau: f64, u0: f64) -> Result<TgRun, CaseE
     for s in 0..=samples {
         let target = steps * s / samples;
         let t0 = Instant::now();
-        while fluid.steps() < target {
-            fluid.step()?;
+        while sim.fluid.steps() < target {
+            sim.step().map_err(super::settling::sim_error)?;
         }
         seconds += t0.elapsed().as_secs_f64();
-        times.push(fluid.steps() as f64);
-        amplitudes.push(amplitude(&fluid));
+        times.push(sim.fluid.steps() as f64);
+        amplitudes.push(amplitude(&sim.fluid));
     }
     // Decay rate: least-squares slope of ln A(t) after the first tenth (initial transients).
     let pts: Vec<(f64, f64)> = times.iter().zip(&amplitudes).skip(2).map(|(t, a)| (*t, a.ln())).collect();
@@ -128,12 +137,12 @@ pub fn run_tg(op_name: &str, n: usize, tau: f64, u0: f64) -> Result<TgRun, CaseE
     let ml = pts.iter().map(|p| p.1).sum::<f64>() / m;
     let slope =
         pts.iter().map(|p| (p.0 - mt) * (p.1 - ml)).sum::<f64>() / pts.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>();
-    let t_end = fluid.steps() as f64;
+    let t_end = sim.fluid.steps() as f64;
     let mut num = Vec::new();
     let mut ex = Vec::new();
     for j in 0..n {
         for i in 0..n {
-            let u = fluid.velocity(i, j);
+            let u = sim.fluid.velocity(i, j);
             let (ue, ve, _) = exact(i as f64 + 0.5, j as f64 + 0.5, t_end);
             num.extend([u[0], u[1]]);
             ex.extend([ue, ve]);
@@ -169,7 +178,7 @@ impl Case for TaylorGreen {
             for &n in &sizes {
                 (ctx.progress)(0.0, &format!("{op} N={n}"));
                 let u0 = U0_AT_16 * 16.0 / n as f64;
-                let r = run_tg(op, n, TAU, u0)?;
+                let r = run_tg(Some(&ctx.case_dir), op, n, TAU, u0)?;
                 tp.add(n * n, r.steps, r.seconds);
                 runs.push(serde_json::json!({"operator": op, "N": n, "u0": u0, "steps": r.steps, "error": r.error, "decay_rate": r.decay_rate, "expected_rate": r.expected_rate, "seconds": r.seconds}));
                 hs.push(1.0 / n as f64);
@@ -204,7 +213,7 @@ impl Case for TaylorGreen {
         // For information: TRT with the wall-exact Λ = 3/16, up to N = 128.
         let mut s_316 = Series::new("N (nodes per side)", "relative L2 velocity error");
         for &n in sizes.iter().filter(|&&n| n <= 128) {
-            let r = run_tg("trt-3/16", n, TAU, U0_AT_16 * 16.0 / n as f64)?;
+            let r = run_tg(Some(&ctx.case_dir), "trt-3/16", n, TAU, U0_AT_16 * 16.0 / n as f64)?;
             tp.add(n * n, r.steps, r.seconds);
             runs.push(serde_json::json!({"operator": "trt (Λ=3/16, not checked)", "N": n, "steps": r.steps, "error": r.error, "decay_rate": r.decay_rate, "expected_rate": r.expected_rate}));
             s_316.push(n as f64, r.error);

@@ -154,9 +154,8 @@ pub struct RunError {
 pub fn run_one(case_dir: &std::path::Path, alpha: f64, n: usize) -> Result<RunError, CaseError> {
     let scene = scene(alpha, n);
     super::support::save_scene(case_dir, &scene)?;
-    let checked = scene
-        .check(&Limits::default())
-        .map_err(|e| CaseError::Other(format!("womersley scene refused: {e}")))?;
+    let checked =
+        scene.check(&Limits::default()).map_err(|e| CaseError::Other(format!("womersley scene refused: {e}")))?;
     let mut sim = Simulation::<f64>::from_scene(&checked).map_err(super::settling::sim_error)?;
     let omega = (2.0 * alpha / H).powi(2) * NU;
     let mut fit = PeriodFit {

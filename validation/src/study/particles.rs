@@ -108,6 +108,7 @@ fn scene(
         body_force: None,
         body_force_profile: None,
         initial_velocity: [0.0, 0.0],
+        initial_field: None,
         boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
         obstacles: Vec::new(),
         particles: vec![particle],
