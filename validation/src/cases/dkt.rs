@@ -116,6 +116,7 @@ pub fn dkt_scene_with(
         body_force: None,
         body_force_profile: None,
         initial_velocity: [0.0, 0.0],
+        initial_field: None,
         boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
         obstacles: vec![],
         particles: centres
