@@ -27,7 +27,9 @@ fn couette_scene(n: usize, coupling: CouplingSpec, collision: CollisionSpec) -> 
         collision,
         precision: Precision::F64,
         body_force: None,
+        body_force_profile: None,
         initial_velocity: [0.0, 0.0],
+        initial_field: None,
         boundaries: BoundariesSpec {
             west: BoundarySpec::Periodic,
             east: BoundarySpec::Periodic,

@@ -26,7 +26,7 @@ fn the_taylor_green_field_starts_at_its_exact_velocity_on_a_rectangle() {
     let (nx, ny) = (24, 16);
     let checked = Scene::from_json(&vortex([nx, ny]).to_string()).unwrap().check(&Limits::default()).unwrap();
     // k_x/k_y = ny/nx < 1: |u| peaks at U = 0.01 lattice, |v| at U ny/nx.
-    assert!((checked.derived.mach - 0.01 / (1.0f64 / 3.0).sqrt()).abs() < 1e-15);
+    assert!((checked.derived().mach - 0.01 / (1.0f64 / 3.0).sqrt()).abs() < 1e-15);
     let sim = Simulation::<f64>::from_scene(&checked).unwrap();
     let (kx, ky) = (2.0 * PI / nx as f64, 2.0 * PI / ny as f64);
     for j in 0..ny {

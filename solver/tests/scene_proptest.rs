@@ -217,7 +217,7 @@ fn scene(
         obstacles,
         particles,
         dem,
-        coupling: CouplingSpec { weighting, solid_collision },
+        coupling: CouplingSpec { weighting, solid_collision, ..Default::default() },
         gravity: accel(gravity),
         velocity_scale: velocity_scale.map(|v| v * speed),
         length_scale: length_scale.map(|l| l * dx),

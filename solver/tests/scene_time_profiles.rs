@@ -81,5 +81,5 @@ fn a_profiled_inflow_enters_the_mach_number_at_its_largest_factor() {
     c["boundaries"]["east"] = json!({"type": "pressure", "density": 1000.0});
     let checked = Scene::from_json(&c.to_string()).unwrap().check(&Limits::default()).unwrap();
     // 3 × 0.02 m/s at Δx/Δt = 1 m/s: lattice 0.06, Ma = 0.06 √3.
-    assert!((checked.derived.mach - 0.06 * 3f64.sqrt()).abs() < 1e-12, "{}", checked.derived.mach);
+    assert!((checked.derived().mach - 0.06 * 3f64.sqrt()).abs() < 1e-12, "{}", checked.derived().mach);
 }

@@ -68,9 +68,21 @@ fn main() {
             use validation::study::families::{settling_disc, Config, MachScaling};
             for wall in ["psm", "me-linear"] {
                 for n in [8, 12, 16, 24, 32, 48] {
-                    let cfg = Config { n, operator: "trt", wall, precision: "f64", scaling: MachScaling::Acoustic { u: 0.01 } };
+                    let cfg = Config {
+                        n,
+                        operator: "trt",
+                        wall,
+                        precision: "f64",
+                        scaling: MachScaling::Acoustic { u: 0.01 },
+                    };
                     match settling_disc(&cfg) {
-                        Ok(m) => println!("{wall} N={n}: error {:.4} %, τ {:.4}, {} steps, {:.1} s", 100.0 * m.error, m.tau, m.steps, m.wall_seconds),
+                        Ok(m) => println!(
+                            "{wall} N={n}: error {:.4} %, τ {:.4}, {} steps, {:.1} s",
+                            100.0 * m.error,
+                            m.tau,
+                            m.steps,
+                            m.wall_seconds
+                        ),
                         Err(e) => println!("{wall} N={n}: {e}"),
                     }
                 }

@@ -198,7 +198,7 @@ impl MovingBounceBack {
     /// last step, writes every boundary link's population into `src` (the buffer the step
     /// streams from) and sums the loads. `discs` are the discs' current states.
     pub fn prepare<T: Real>(&mut self, discs: &[SolidDisc], src: &mut [T], layout: &Layout) {
-        let (nx, ny) = (layout.nx, layout.ny);
+        let (nx, ny) = (layout.nx(), layout.ny());
         for m in [&mut self.current, &mut self.previous] {
             if m.owner.len() != nx * ny {
                 m.owner = vec![NONE; nx * ny];

@@ -66,7 +66,7 @@ pub fn measure(quick: bool, progress: &dyn Fn(&str)) -> Result<Vec<DiscCost>, Be
         let columns = (n as f64).sqrt().ceil() as usize;
         let setup = BedSetup::with_discs(n, 16 * columns, 1.0);
         let scene = setup.scene();
-        let limits = Limits { memory_bytes: f64::INFINITY };
+        let limits = Limits { memory_bytes: f64::INFINITY, ..Limits::default() };
         let checked = scene.check(&limits).map_err(|e| BenchError::Scene(e.to_string()))?;
         let mut sim = Simulation::<f64>::from_scene(&checked).map_err(|e| BenchError::Scene(e.to_string()))?;
         progress(&format!("disc cost: {n} discs on {} × {} nodes", setup.nodes[0], setup.nodes[1]));

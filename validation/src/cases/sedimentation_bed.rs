@@ -145,7 +145,9 @@ impl BedSetup {
             collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
             precision: Precision::F64,
             body_force: None,
+            body_force_profile: None,
             initial_velocity: [0.0, 0.0],
+            initial_field: None,
             boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
             obstacles: Vec::new(),
             particles: self.particles(),
@@ -231,7 +233,7 @@ pub struct BedRun {
 pub fn run_bed(setup: &BedSetup, progress: &(dyn Fn(f64, &str) + Sync)) -> Result<BedRun, CaseError> {
     let checked = setup.scene().check(&Default::default()).map_err(|e| CaseError::Other(e.to_string()))?;
     let mut sim = Simulation::<f64>::from_scene(&checked).map_err(sim_error)?;
-    let total = checked.derived.steps;
+    let total = checked.derived().steps;
     let every = ((0.01 / DT).round() as u64).max(1);
     let start = Instant::now();
     let p = sim.particles.as_ref().ok_or_else(|| CaseError::Other("no particles".into()))?;

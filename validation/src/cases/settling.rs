@@ -183,6 +183,7 @@ pub fn coupling_label(coupling: &CouplingSpec, collision: &CollisionSpec) -> Str
         CollisionSpec::Bgk => "BGK",
         CollisionSpec::Trt { .. } => "TRT",
         CollisionSpec::Mrt { .. } => "MRT",
+        CollisionSpec::Kbc => "KBC",
     };
     format!("{c} + {op}")
 }

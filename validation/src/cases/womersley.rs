@@ -160,7 +160,7 @@ pub fn run_one(case_dir: &std::path::Path, alpha: f64, n: usize) -> Result<RunEr
     let omega = (2.0 * alpha / H).powi(2) * NU;
     let mut fit = PeriodFit {
         omega,
-        from: TRANSIENT - 0.5 * checked.scene.lattice.dt,
+        from: TRANSIENT - 0.5 * checked.scene().lattice.dt,
         ata: [[0.0; 3]; 3],
         atu: vec![[0.0; 3]; n],
     };
@@ -196,7 +196,7 @@ pub fn run_one(case_dir: &std::path::Path, alpha: f64, n: usize) -> Result<RunEr
         centre_amplitude: mu / me - 1.0,
         centre_phase: (u.1 * e.0 - u.0 * e.1).atan2(u.0 * e.0 + u.1 * e.1),
         exact_phase: e.1.atan2(e.0),
-        omega_dt: omega * checked.scene.lattice.dt,
+        omega_dt: omega * checked.scene().lattice.dt,
         steps: sim.fluid.steps(),
         seconds,
         profile,

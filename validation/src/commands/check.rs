@@ -15,7 +15,7 @@ pub fn load_checked(scene_path: &Path) -> Result<CheckedScene, Outcome> {
     };
     let text = std::fs::read_to_string(scene_path).map_err(|e| refuse(&format!("cannot read the scene file: {e}")))?;
     let scene = Scene::from_json(&text).map_err(|e| refuse(&e))?;
-    let limits = Limits { memory_bytes: 0.8 * super::available_memory() };
+    let limits = Limits { memory_bytes: 0.8 * super::available_memory(), ..Limits::default() };
     scene.check(&limits).map_err(|e| refuse(&e))
 }
 
@@ -50,6 +50,7 @@ pub fn operator_name(c: &CollisionSpec) -> &'static str {
         CollisionSpec::Bgk => "bgk",
         CollisionSpec::Trt { .. } => "trt",
         CollisionSpec::Mrt { .. } => "mrt",
+        CollisionSpec::Kbc => "kbc",
     }
 }
 
@@ -87,7 +88,7 @@ fn bench_runs() -> Option<(Vec<Run>, Option<String>)> {
 
 /// What `lbdem check` prints for a checked scene, one fact per line.
 pub fn describe(checked: &CheckedScene, basis: Option<&SpeedBasis>) -> String {
-    let (s, d) = (&checked.scene, &checked.derived);
+    let (s, d) = (&checked.scene(), &checked.derived());
     let [nx, ny] = s.lattice.nodes;
     let nodes = nx * ny;
     let discs = s.particles.len();
@@ -138,10 +139,10 @@ pub fn describe(checked: &CheckedScene, basis: Option<&SpeedBasis>) -> String {
                  (run `lbdem bench`)"
             .to_string(),
     });
-    if checked.warnings.is_empty() {
+    if checked.warnings().is_empty() {
         lines.push("warnings   none".into());
     }
-    for w in &checked.warnings {
+    for w in checked.warnings() {
         lines.push(format!("warning    {w}"));
     }
     lines.join("\n")
@@ -168,7 +169,7 @@ pub fn check(scene_path: &Path) -> Outcome {
         Ok(c) => c,
         Err(o) => return o,
     };
-    let s = &checked.scene;
+    let s = &checked.scene();
     let basis = bench_runs().and_then(|(runs, commit)| {
         speed_basis(
             &runs,

@@ -5,7 +5,6 @@
 use super::{panic_guard, Outcome};
 use crate::report::{write_atomic, write_json};
 use rayon::prelude::*;
-use solver::scene::{Limits, Scene};
 use solver::simulation::{AnySimulation, Observer, Simulation, SimulationError};
 use solver::Real;
 use std::fmt::Write;
@@ -107,27 +106,9 @@ pub fn run(scene_path: &Path, out: Option<&Path>) -> Outcome {
 }
 
 fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
-    let text = match std::fs::read_to_string(scene_path) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: cannot read scene {}: {e}", scene_path.display());
-            return Outcome::BadInput;
-        }
-    };
-    let scene = match Scene::from_json(&text) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {}: {e}", scene_path.display());
-            return Outcome::BadInput;
-        }
-    };
-    let limits = Limits { memory_bytes: 0.8 * super::available_memory(), ..Limits::default() };
-    let checked = match scene.check(&limits) {
+    let checked = match super::check::load_checked(scene_path) {
         Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {}: {e}", scene_path.display());
-            return Outcome::BadInput;
-        }
+        Err(o) => return o,
     };
     let sim = match AnySimulation::from_scene(&checked) {
         Ok(s) => s,

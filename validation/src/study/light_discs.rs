@@ -103,7 +103,9 @@ impl Setup {
             collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
             precision: Precision::F64,
             body_force: None,
+            body_force_profile: None,
             initial_velocity: [0.0, 0.0],
+            initial_field: None,
             boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
             obstacles: Vec::new(),
             particles: vec![ParticleSpec {
@@ -124,7 +126,7 @@ impl Setup {
                 thickness: 1.0,
                 global_damping: 0.0,
             }),
-            coupling: CouplingSpec { weighting: Default::default(), solid_collision: sc },
+            coupling: CouplingSpec { solid_collision: sc, ..Default::default() },
             gravity: [0.0, -g],
             velocity_scale: Some(self.faxen_velocity()),
             length_scale: None,
@@ -178,7 +180,7 @@ pub fn run_one(setup: &Setup, ratio: f64, g: f64, sc: SolidCollision, virtual_ma
     let had_virtual = sim.particles.as_ref().is_some_and(|p| p.dem().discs()[0].virtual_mass() > 0.0);
     // Velocity along the push: up for a light disc, down for a heavy one.
     let sign = if ratio < 1.0 { 1.0 } else { -1.0 };
-    let total = checked.derived.steps;
+    let total = checked.derived().steps;
     let mut v = Vec::with_capacity(total as usize);
     let mut status = "completed".to_string();
     while sim.fluid.steps() < total {

@@ -7,9 +7,9 @@ pub fn run_single(duration: f64, progress: &(dyn Fn(f64, &str) + Sync)) -> Resul
     let scene = dkt_scene(&[[0.5 * WIDTH, LOWER_Y]], duration, 1);
     let checked = scene.check(&Default::default()).map_err(|e| CaseError::Other(e.to_string()))?;
     let mut sim = Simulation::<f64>::from_scene(&checked).map_err(sim_error)?;
-    let total = checked.derived.steps;
+    let total = checked.derived().steps;
     let mut traj =
-        Trajectory { nodes: checked.scene.lattice.nodes[0] * checked.scene.lattice.nodes[1], ..Default::default() };
+        Trajectory { nodes: checked.scene().lattice.nodes[0] * checked.scene().lattice.nodes[1], ..Default::default() };
     let start = Instant::now();
     for n in 0..=total {
         if n > 0 {
