@@ -65,12 +65,30 @@ fn main() {
             );
         }
         "study" => {
-            use validation::study::families::{settling_disc, Config, MachScaling};
-            for wall in ["psm", "me-linear"] {
+            use validation::study::families::{settling_disc_for, Config, MachScaling};
+            let args: Vec<String> = std::env::args().skip(2).collect();
+            let duration: f64 = args.first().map(|a| a.parse().unwrap()).unwrap_or(2.0);
+            let scaling = if args.get(1).map(|s| s == "diffusive").unwrap_or(false) {
+                MachScaling::Diffusive { u_ref: 0.02, n_ref: 8 }
+            } else {
+                MachScaling::Acoustic { u: 0.01 }
+            };
+            let walls: Vec<&'static str> = if args.get(2).map(|s| s == "me").unwrap_or(false) {
+                vec!["me-linear"]
+            } else {
+                vec!["psm", "me-linear"]
+            };
+            for wall in walls {
                 for n in [8, 12, 16, 24, 32, 48] {
-                    let cfg = Config { n, operator: "trt", wall, precision: "f64", scaling: MachScaling::Acoustic { u: 0.01 } };
-                    match settling_disc(&cfg) {
-                        Ok(m) => println!("{wall} N={n}: error {:.4} %, τ {:.4}, {} steps, {:.1} s", 100.0 * m.error, m.tau, m.steps, m.wall_seconds),
+                    let cfg = Config { n, operator: "trt", wall, precision: "f64", scaling };
+                    match settling_disc_for(&cfg, duration) {
+                        Ok(m) => println!(
+                            "{wall} N={n}: error {:.4} %, τ {:.4}, {} steps, {:.1} s",
+                            100.0 * m.error,
+                            m.tau,
+                            m.steps,
+                            m.wall_seconds
+                        ),
                         Err(e) => println!("{wall} N={n}: {e}"),
                     }
                 }

@@ -343,13 +343,18 @@ pub const SETTLING_DURATION: f64 = 2.0;
 /// spacing). Error: |U_t − U_t,FEM|/U_t,FEM with U_t the mean settling speed over the last
 /// 30 % of the run.
 pub fn settling_disc(cfg: &Config) -> Result<Measurement, String> {
+    settling_disc_for(cfg, SETTLING_DURATION)
+}
+
+/// As [`settling_disc`] for `duration` s of simulated time.
+pub fn settling_disc_for(cfg: &Config, duration: f64) -> Result<Measurement, String> {
     match cfg.precision {
-        "f32" => settling_typed::<f32>(cfg),
-        _ => settling_typed::<f64>(cfg),
+        "f32" => settling_typed::<f32>(cfg, duration),
+        _ => settling_typed::<f64>(cfg, duration),
     }
 }
 
-fn settling_typed<T: Real>(cfg: &Config) -> Result<Measurement, String> {
+fn settling_typed<T: Real>(cfg: &Config, duration: f64) -> Result<Measurement, String> {
     use crate::cases::settling::{fem_terminal, paper_dem, SettlingSetup, DIAMETER};
     use solver::scene::{BounceBackInterpolation, CollisionSpec, CouplingSpec, Limits, Precision as ScenePrecision};
     use solver::simulation::Simulation;
@@ -375,7 +380,7 @@ fn settling_typed<T: Real>(cfg: &Config) -> Result<Measurement, String> {
         x0: 0.75 * DIAMETER,
         y0: station,
         dem_dt: dt,
-        duration: SETTLING_DURATION,
+        duration,
         window: None,
         sample_every: dt,
         velocity_scale: 1.5 * fem.velocity,
