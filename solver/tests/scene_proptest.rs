@@ -59,7 +59,7 @@ fn open_or_wall() -> BoxedStrategy<BoundarySpec> {
                     (Some(v), Some(p)) => if uniform { (Some(v), None) } else { (None, Some(p)) },
                     other => other,
                 };
-                BoundarySpec::Velocity { velocity, peak, ramp }
+                BoundarySpec::Velocity { velocity, peak, ramp, profile: None }
             }),
         2 => real(0.99, 1.01).prop_map(|density| BoundarySpec::Pressure { density }),
         2 => real(0.99, 1.01).prop_map(|density| BoundarySpec::Outflow { density }),
@@ -153,9 +153,19 @@ fn scene(
     let accel = |g: [f64; 2]| [g[0] * dx / (dt * dt), g[1] * dx / (dt * dt)];
     let side = |b: BoundarySpec| match b {
         BoundarySpec::MovingWall { velocity } => BoundarySpec::MovingWall { velocity: u(velocity) },
-        BoundarySpec::Velocity { velocity, peak, ramp } => {
-            BoundarySpec::Velocity { velocity: velocity.map(u), peak: peak.map(|p| p * speed), ramp: ramp * dt }
-        }
+        // Ramps above 1.5 steps become a pulsating profile instead (mean ½, amplitude 1).
+        BoundarySpec::Velocity { velocity, peak, ramp, .. } if ramp > 1.5 => BoundarySpec::Velocity {
+            velocity: velocity.map(u),
+            peak: peak.map(|p| p * speed),
+            ramp: 0.0,
+            profile: Some(TimeProfile::Sin { amplitude: 1.0, period: 20.0 * ramp * dt, phase: 0.0, mean: 0.5 }),
+        },
+        BoundarySpec::Velocity { velocity, peak, ramp, profile } => BoundarySpec::Velocity {
+            velocity: velocity.map(u),
+            peak: peak.map(|p| p * speed),
+            ramp: ramp * dt,
+            profile,
+        },
         BoundarySpec::Pressure { density: d } => BoundarySpec::Pressure { density: d * density },
         BoundarySpec::Outflow { density: d } => BoundarySpec::Outflow { density: d * density },
         other => other,
@@ -212,7 +222,11 @@ fn scene(
         collision,
         precision: if f32 { Precision::F32 } else { Precision::F64 },
         body_force: body_force.map(accel),
+        // With a velocity scale, a body force follows a linear ramp over the run.
+        body_force_profile: (body_force.is_some() && velocity_scale.is_some())
+            .then(|| TimeProfile::Table { points: vec![[0.0, 0.0], [steps * dt, 1.0]] }),
         initial_velocity: u(initial_velocity),
+        initial_field: None,
         boundaries: BoundariesSpec { west: side(west), east: side(east), south: side(south), north: side(north) },
         obstacles,
         particles,
