@@ -37,6 +37,10 @@ pub const ACCURATE_RADIUS_CELLS: f64 = 4.0;
 /// it is almost always a Δt_DEM typed in the wrong unit; a run with 10⁹ would not finish.
 pub const MAX_DEM_SUBSTEPS: usize = 10_000;
 
+/// Most ParaView snapshots a scene may ask for (`output.vtk_every`): each is a file of
+/// 32 bytes per node, and beyond it a run is mostly writing.
+pub const MAX_SNAPSHOTS: u64 = 10_000;
+
 /// Most fluid steps a scene may ask for: 10⁹ steps of a 64² lattice at 50 MLUPS take a day,
 /// and a count beyond it is almost always a duration or Δt in the wrong unit.
 pub const MAX_STEPS: u64 = 1_000_000_000;
@@ -308,6 +312,24 @@ pub struct OutputSpec {
     /// Write the final fields as a VTK image-data file.
     #[serde(default = "default_true")]
     pub vtk: bool,
+    /// Interval (s) of the ParaView time series (fluid `.vti` and discs `.vtp` snapshots in a
+    /// `.pvd` collection); none when absent.
+    #[serde(default)]
+    pub vtk_every: Option<f64>,
+    /// Encoding of the VTK files.
+    #[serde(default)]
+    pub vtk_format: VtkFormat,
+}
+
+/// How VTK files are written.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum VtkFormat {
+    /// Raw appended binary (ParaView's XML format with a UInt64 byte count per array).
+    #[default]
+    Binary,
+    /// Text, for reading by eye.
+    Ascii,
 }
 
 fn default_true() -> bool {

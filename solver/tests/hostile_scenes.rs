@@ -52,6 +52,13 @@ fn each_hostile_scene_is_refused_with_its_field_and_message() {
             "durration",
             &["unknown field"],
         ),
+        // 10⁴ steps with a snapshot each: 10001 files.
+        (
+            "a snapshot every step",
+            edit(r#""output": {"#, r#""output": { "vtk_every": 2.0e-3,"#),
+            "output.vtk_every",
+            &["10001 ParaView snapshots", "at most 10000"],
+        ),
         ("empty file", String::new(), "", &["not valid JSON"]),
         ("an array", "[]".into(), "", &["must be a JSON object"]),
         ("null", "null".into(), "", &["must be a JSON object"]),

@@ -128,6 +128,7 @@ fn dem() -> BoxedStrategy<DemSpec> {
 
 type Lattice = (usize, usize, f64, f64, f64);
 type Fluid = (f64, f64, u8);
+type Output = (Option<f64>, Option<f64>, f64, Vec<[f64; 2]>, bool, Option<f64>, bool);
 
 /// A scene from parts drawn in lattice units and fractions of the domain.
 #[allow(clippy::too_many_arguments)]
@@ -143,7 +144,7 @@ fn scene(
     particles: Vec<ParticleSpec>,
     dem: Option<DemSpec>,
     (weighting, solid_collision): (Weighting, SolidCollision),
-    (velocity_scale, length_scale, every, probes, vtk): (Option<f64>, Option<f64>, f64, Vec<[f64; 2]>, bool),
+    (velocity_scale, length_scale, every, probes, vtk, vtk_every, ascii): Output,
 ) -> Scene {
     // Δt = Δx / speed: a lattice velocity u is u · speed in m/s.
     let dt = dx / speed;
@@ -221,7 +222,13 @@ fn scene(
         gravity: accel(gravity),
         velocity_scale: velocity_scale.map(|v| v * speed),
         length_scale: length_scale.map(|l| l * dx),
-        output: OutputSpec { every: every * dt, probes: probes.into_iter().map(at).collect(), vtk },
+        output: OutputSpec {
+            every: every * dt,
+            probes: probes.into_iter().map(at).collect(),
+            vtk,
+            vtk_every: vtk_every.map(|e| e * dt),
+            vtk_format: if ascii { VtkFormat::Ascii } else { VtkFormat::Binary },
+        },
     }
 }
 
@@ -239,6 +246,8 @@ fn scenes() -> impl Strategy<Value = Scene> {
         prop::option::of(real(1.0, 40.0)),
         real(1.0, 3.0),
         prop::collection::vec(pair(0.0, 1.0), 0..3),
+        any::<bool>(),
+        prop::option::weighted(0.2, real(1.0, 3.0)),
         any::<bool>(),
     );
     let geometry = (

@@ -80,8 +80,9 @@ fn running_the_example_couette_scene_writes_vtk_csv_and_json() {
     let out = dir.join("out");
     let o = lbdem().arg("run").arg(&scene).arg("--out").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let vti = std::fs::read_to_string(out.join("fields.vti")).unwrap();
-    assert!(vti.contains("<ImageData") && vti.contains("Name=\"velocity\""));
+    // Binary (raw appended) by default: the XML header is text.
+    let vti = String::from_utf8_lossy(&std::fs::read(out.join("fields.vti")).unwrap()).to_string();
+    assert!(vti.contains("<ImageData") && vti.contains("Name=\"velocity\"") && vti.contains("encoding=\"raw\""));
     let csv = std::fs::read_to_string(out.join("series.csv")).unwrap();
     assert!(csv.starts_with("time_s,"));
     assert!(csv.lines().count() >= 2);

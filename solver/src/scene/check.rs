@@ -290,6 +290,19 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         ));
     }
     let steps = steps as u64;
+    if let Some(every) = s.output.vtk_every {
+        positive("output.vtk_every", every)?;
+        let snapshots = (steps as f64 / (every / s.lattice.dt).round().max(1.0)).floor() + 1.0;
+        if snapshots > MAX_SNAPSHOTS as f64 {
+            return Err(SceneError::new(
+                "output.vtk_every",
+                format!(
+                    "gives {snapshots} ParaView snapshots over {steps} steps; at most {MAX_SNAPSHOTS} are allowed (output.vtk_every ≥ {:e} s)",
+                    s.duration / (MAX_SNAPSHOTS - 1) as f64
+                ),
+            ));
+        }
+    }
     let node_updates = (nx * ny) as f64 * steps as f64;
     let disc_updates = s.particles.len() as f64 * dem_substeps as f64 * steps as f64;
     let wall_seconds_estimate =

@@ -3,7 +3,7 @@
 
 use super::{
     finite2, non_negative, positive, BoundarySpec, ObstacleSpec, ParticleSpec, Scene, SceneError, SolidCollision,
-    ACCURATE_RADIUS_CELLS, MAX_DEM_SUBSTEPS,
+    ACCURATE_RADIUS_CELLS, MACH_LIMIT, MAX_DEM_SUBSTEPS,
 };
 use crate::particles::{Obstacle, Periodicity, Vector};
 
@@ -84,6 +84,15 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
             return Err(SceneError::new(format!("{f}.angular_velocity"), "must be finite"));
         }
         let mass = p.density * std::f64::consts::PI * p.radius * p.radius * dem.thickness;
+        // A disc's surface speed is a fluid velocity too (the PSM imposes it on covered cells).
+        let surface_speed = p.velocity[0].hypot(p.velocity[1]) + (p.angular_velocity * p.radius).abs();
+        let mach = s.units().velocity_to_lattice(surface_speed) / crate::lattice::CS2.sqrt();
+        if mach.is_nan() || mach > MACH_LIMIT {
+            return Err(SceneError::new(
+                format!("{f}.velocity"),
+                format!("with the spin gives the disc's surface a lattice Mach number {mach:.3}; it must be ≤ {MACH_LIMIT} (|u| + |ω| r = {surface_speed:e} m/s)"),
+            ));
+        }
         // Over- or underflow: a zero mass makes every acceleration F/m infinite.
         if !(mass.is_normal() && (mass * p.radius * p.radius).is_normal()) {
             return Err(SceneError::new(

@@ -120,7 +120,13 @@ pub fn dkt_scene(centres: &[[f64; 2]], duration: f64, refine: usize) -> Scene {
         gravity: [0.0, -G],
         velocity_scale: Some(0.35),
         length_scale: Some(DIAMETER),
-        output: OutputSpec { every: 0.005, probes: vec![], vtk: false },
+        output: OutputSpec {
+            every: 0.005,
+            probes: vec![],
+            vtk: false,
+            vtk_every: None,
+            vtk_format: Default::default(),
+        },
     }
 }
 

@@ -143,7 +143,13 @@ impl SettlingSetup {
             gravity: [0.0, -G],
             velocity_scale: Some(self.velocity_scale),
             length_scale: Some(self.diameter),
-            output: OutputSpec { every: self.sample_every, probes: vec![], vtk: false },
+            output: OutputSpec {
+                every: self.sample_every,
+                probes: vec![],
+                vtk: false,
+                vtk_every: None,
+                vtk_format: Default::default(),
+            },
         }
     }
 }

@@ -2,6 +2,7 @@
 
 pub mod panic_guard;
 pub mod run;
+pub mod snapshots;
 pub mod validate;
 
 /// `lbdem list`: every case, what it checks, and its wall time at default and full fidelity as

@@ -1,11 +1,14 @@
 //! `lbdem run SCENE.json [--out DIR]`: checks a user scene (refusing bad input with exit
-//! status 2 and writing nothing), runs it, and writes the final fields as VTK image data, the
-//! time series as CSV, and the derived numbers as JSON.
+//! status 2 and writing nothing), runs it, and writes the final fields as VTK image data, a
+//! ParaView time series when `output.vtk_every` is set, the time series as CSV, and the
+//! derived numbers as JSON.
 
+use super::snapshots::{fluid_document, Snapshots};
 use super::{panic_guard, Outcome};
 use crate::report::{write_atomic, write_json};
+use crate::vtk::Encoding;
 use rayon::prelude::*;
-use solver::scene::{Limits, Scene};
+use solver::scene::{Limits, Scene, VtkFormat};
 use solver::simulation::{AnySimulation, Observer, Simulation, SimulationError};
 use solver::Real;
 use std::fmt::Write;
@@ -16,13 +19,16 @@ use std::time::Instant;
 /// angular velocity and the hydrodynamic force of the last fluid step (SI, per unit depth
 /// unless the scene sets a thickness).
 struct TimeSeries {
+    /// Sampling stride and the last step (always sampled), in fluid steps.
+    every: u64,
+    total: u64,
     probes: Vec<[f64; 2]>,
     header: String,
     rows: Vec<String>,
 }
 
 impl TimeSeries {
-    fn new(probes: Vec<[f64; 2]>, discs: usize) -> Self {
+    fn new(every: u64, total: u64, probes: Vec<[f64; 2]>, discs: usize) -> Self {
         let mut header = String::from("time_s,mass_lattice,max_speed_m_s");
         for k in 0..probes.len() {
             let _ = write!(header, ",probe{k}_density_kg_m3,probe{k}_ux_m_s,probe{k}_uy_m_s");
@@ -33,7 +39,7 @@ impl TimeSeries {
                 ",disc{k}_x_m,disc{k}_y_m,disc{k}_vx_m_s,disc{k}_vy_m_s,disc{k}_omega_rad_s,disc{k}_fx_hydro_n,disc{k}_fy_hydro_n"
             );
         }
-        Self { probes, header, rows: Vec::new() }
+        Self { every: every.max(1), total, probes, header, rows: Vec::new() }
     }
 
     fn csv(&self) -> String {
@@ -49,6 +55,10 @@ impl TimeSeries {
 
 impl<T: Real> Observer<T> for TimeSeries {
     fn observe(&mut self, sim: &Simulation<T>) {
+        let n = sim.fluid.steps();
+        if !(n.is_multiple_of(self.every) || n == self.total) {
+            return;
+        }
         let l = *sim.fluid.layout();
         let mut max_speed: f64 = 0.0;
         for y in 0..l.ny() {
@@ -152,11 +162,9 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
     for w in checked.warnings() {
         eprintln!("warning: {w}");
     }
-    let every = (checked.scene().output.every / checked.scene().lattice.dt).round().max(1.0) as u64;
-    let probes = checked.scene().output.probes.clone();
     let result = match sim {
-        AnySimulation::F32(s) => execute(s, every, probes, checked.scene().output.vtk, out, &checked),
-        AnySimulation::F64(s) => execute(s, every, probes, checked.scene().output.vtk, out, &checked),
+        AnySimulation::F32(s) => execute(s, out, &checked),
+        AnySimulation::F64(s) => execute(s, out, &checked),
     };
     match result {
         Ok(()) => Outcome::Success,
@@ -186,26 +194,39 @@ impl<T: Real> Observer<T> for Fault {
     }
 }
 
-fn execute<T: Real>(
-    mut sim: Simulation<T>,
-    every: u64,
-    probes: Vec<[f64; 2]>,
-    vtk: bool,
-    out: &Path,
-    checked: &solver::scene::CheckedScene,
-) -> Result<(), String> {
+/// Fluid steps per interval `seconds` (at least one; a saturating cast is harmless here:
+/// only the first and last steps are then sampled).
+fn stride(seconds: f64, dt: f64) -> u64 {
+    (seconds / dt).round().max(1.0) as u64
+}
+
+fn execute<T: Real>(mut sim: Simulation<T>, out: &Path, checked: &solver::scene::CheckedScene) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let output = &checked.scene().output;
+    let dt = checked.scene().lattice.dt;
+    let total = sim.derived.steps;
+    let encoding = match output.vtk_format {
+        VtkFormat::Binary => Encoding::Binary,
+        VtkFormat::Ascii => Encoding::Ascii,
+    };
     let discs = sim.particles.as_ref().map(|p| p.dem().discs().len()).unwrap_or(0);
-    let mut series = TimeSeries::new(probes, discs);
+    let every = stride(output.every, dt);
+    let mut series = TimeSeries::new(every, total, output.probes.clone(), discs);
+    let mut snapshots = output.vtk_every.map(|e| Snapshots::new(out, stride(e, dt), total, encoding, discs > 0));
+    // Observers are called on the common stride and each keeps its own.
+    let common = snapshots.as_ref().map(|_| gcd(every, stride(output.vtk_every.unwrap_or(0.0), dt))).unwrap_or(every);
     let bar = super::progress_bar(sim.derived.steps);
     let start = Instant::now();
     let mut fault = (panic_guard::injected_fault().as_deref() == Some("panic-in-step")).then_some(Fault { samples: 0 });
     let outcome = {
         let mut observers: Vec<&mut dyn Observer<T>> = vec![&mut series];
+        if let Some(s) = snapshots.as_mut() {
+            observers.push(s);
+        }
         if let Some(f) = fault.as_mut() {
             observers.push(f);
         }
-        sim.run(&mut observers, every, |n, _| bar.set_position(n))
+        sim.run(&mut observers, common, |n, _| bar.set_position(n))
     };
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
@@ -213,24 +234,16 @@ fn execute<T: Real>(
     let mlups = (l.nx() * l.ny()) as f64 * sim.fluid.steps() as f64 / seconds / 1e6;
     // The series up to the last good sample is worth keeping even after a divergence.
     write_atomic(&out.join("series.csv"), series.csv().as_bytes()).map_err(|e| e.to_string())?;
+    let snapshot_error = snapshots.as_mut().and_then(|s| s.error.take());
     let (status, failure) = match &outcome {
+        Ok(()) if snapshot_error.is_some() => ("error", snapshot_error),
         Ok(()) => ("completed", None),
         Err(SimulationError::Diverged(d)) => ("diverged", Some(d.to_string())),
         Err(e) => ("error", Some(e.to_string())),
     };
     let diverged = (status == "diverged").then(|| failure.clone()).flatten();
-    if vtk && failure.is_none() {
-        let mut rho = Vec::with_capacity(l.nx() * l.ny());
-        let mut vel = Vec::with_capacity(l.nx() * l.ny());
-        for y in 0..l.ny() {
-            for x in 0..l.nx() {
-                rho.push(sim.units.density_to_si(sim.fluid.density(x, y)));
-                let u = sim.fluid.velocity(x, y);
-                vel.push([sim.units.velocity_to_si(u[0]), sim.units.velocity_to_si(u[1])]);
-            }
-        }
-        let doc = crate::vtk::image_data(l.nx(), l.ny(), checked.scene().lattice.dx, &rho, &vel);
-        write_atomic(&out.join("fields.vti"), doc.as_bytes()).map_err(|e| e.to_string())?;
+    if output.vtk && failure.is_none() {
+        write_atomic(&out.join("fields.vti"), &fluid_document(&sim, encoding)).map_err(|e| e.to_string())?;
     }
     let summary = serde_json::json!({
         "status": status,
@@ -262,5 +275,13 @@ fn execute<T: Real>(
     match failure {
         Some(f) => Err(f),
         None => Ok(()),
+    }
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a.max(1)
+    } else {
+        gcd(b, a % b)
     }
 }

@@ -124,7 +124,13 @@ fn scene(
         gravity: [0.0, -gravity],
         velocity_scale: Some(u_scale),
         length_scale: None,
-        output: OutputSpec { every: steps as f64 * DT, probes: Vec::new(), vtk: false },
+        output: OutputSpec {
+            every: steps as f64 * DT,
+            probes: Vec::new(),
+            vtk: false,
+            vtk_every: None,
+            vtk_format: Default::default(),
+        },
     }
 }
 
