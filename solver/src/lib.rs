@@ -7,6 +7,7 @@
 pub mod coupling;
 pub mod fluid;
 pub mod lattice;
+mod memory;
 pub mod particles;
 pub mod real;
 pub mod scene;

@@ -12,9 +12,11 @@ use serde::{Deserialize, Serialize};
 
 mod check;
 mod json;
+mod memory;
 mod particles;
 use check::{check, finite2, non_negative, positive};
 pub use json::MAX_SCENE_BYTES;
+pub use memory::Memory;
 
 /// Lattice Mach number above which a scene is refused.
 pub const MACH_LIMIT: f64 = 0.3;
@@ -398,8 +400,10 @@ pub struct Derived {
     pub steps: u64,
     /// DEM sub-steps per fluid step (1 without particles).
     pub dem_substeps: usize,
-    /// Bytes the two population buffers need.
+    /// Bytes the run allocates (the total of `memory`).
     pub memory_bytes: f64,
+    /// The same by buffer: populations, masks, obstacle nodes, links, PSM map, DEM.
+    pub memory: Memory,
     /// Estimated wall time of the run (s), at [`ESTIMATE_NODE_UPDATES_PER_SECOND`] and
     /// [`ESTIMATE_DISC_UPDATES_PER_SECOND`].
     pub wall_seconds_estimate: f64,

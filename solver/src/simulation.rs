@@ -176,6 +176,21 @@ impl<T: Real> Simulation<T> {
         }
     }
 
+    /// The heap bytes the run holds now, by buffer, from the buffers' capacities (what
+    /// [`Derived::memory`] estimates before the run).
+    pub fn memory(&self) -> crate::scene::Memory {
+        let [populations, mask, solid_nodes, links] = self.fluid.heap_bytes();
+        let [copy, psm, dem] = self.particles.as_ref().map(|p| p.heap_bytes()).unwrap_or([0; 3]);
+        crate::scene::Memory {
+            populations: populations as f64,
+            masks: (mask + copy) as f64,
+            solid_nodes: solid_nodes as f64,
+            links: links as f64,
+            psm: psm as f64,
+            dem: dem as f64,
+        }
+    }
+
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.fluid.steps() as f64 * self.units.dt

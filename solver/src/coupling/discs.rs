@@ -135,6 +135,14 @@ impl CoupledDiscs {
     }
 
     /// The DEM system (discs, walls, contacts, energies).
+    /// Heap bytes of the obstacle mask copy, of the PSM map (with the coupling's disc and load
+    /// lists) and of the DEM.
+    pub fn heap_bytes(&self) -> [usize; 3] {
+        use crate::memory::vec_bytes;
+        let [mask, map] = self.psm.heap_bytes();
+        [mask, map + vec_bytes(&self.solids) + vec_bytes(&self.loads), self.dem.heap_bytes()]
+    }
+
     pub fn dem(&self) -> &DemSystem {
         &self.dem
     }

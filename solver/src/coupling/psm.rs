@@ -252,6 +252,15 @@ impl PartiallySaturatedCells {
         self.map = map;
     }
 
+    /// Heap bytes of the excluded-node mask and of the solid map, loads and shares.
+    pub fn heap_bytes(&self) -> [usize; 2] {
+        use crate::memory::vec_bytes;
+        [
+            self.excluded.as_ref().map(vec_bytes).unwrap_or(0),
+            vec_bytes(&self.map.cells) + vec_bytes(&self.loads) + vec_bytes(&self.shares),
+        ]
+    }
+
     /// The current solid map.
     pub fn map(&self) -> &SolidMap {
         &self.map

@@ -339,6 +339,12 @@ pub struct OutflowNodes<T> {
 }
 
 impl<T: Real> OutflowNodes<T> {
+    /// Heap bytes of the node lists.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::memory::vec_bytes;
+        vec_bytes(&self.sides) + self.sides.iter().map(|s| vec_bytes(&s.2)).sum::<usize>()
+    }
+
     pub fn new(links: &[Link<T>]) -> Self {
         let mut sides: Vec<(u8, T, Vec<usize>)> = Vec::new();
         for l in links {

@@ -68,6 +68,8 @@ impl<T: Real> Fluid<T> {
                 (0..nx * ny).filter(|&k| m[k]).map(|k| layout.node((k % nx) as isize, (k / nx) as isize)).collect()
             })
             .unwrap_or_default();
+        let mut solid_nodes: Vec<usize> = solid_nodes;
+        solid_nodes.shrink_to_fit();
         let mut fluid = Self {
             layout,
             src: vec![T::ZERO; layout.len()],
@@ -101,6 +103,17 @@ impl<T: Real> Fluid<T> {
         let rest = fluid.links.links().iter().copied().filter(|l| !replaced.contains(&l.to));
         fluid.links = LinkPlan::new(links.into_iter().chain(rest).collect());
         fluid
+    }
+
+    /// Heap bytes of the populations, the solid mask, the solid-node list and the link plan.
+    pub fn heap_bytes(&self) -> [usize; 4] {
+        use crate::memory::vec_bytes;
+        [
+            vec_bytes(&self.src) + vec_bytes(&self.dst),
+            self.solid.as_ref().map(vec_bytes).unwrap_or(0),
+            vec_bytes(&self.solid_nodes),
+            self.links.heap_bytes(),
+        ]
     }
 
     /// The buffer the last step streamed from: post-collision populations of the previous time

@@ -36,7 +36,8 @@ impl<T: Real> LinkPlan<T> {
     /// consecutive `Copy` links is reordered (sorted by target) and merged into strided runs
     /// only when no link of the block reads what another one writes, so the result is the same
     /// as applying the links in order.
-    pub fn new(links: Vec<Link<T>>) -> Self {
+    pub fn new(mut links: Vec<Link<T>>) -> Self {
+        links.shrink_to_fit();
         let mut steps = Vec::new();
         let mut bound = 0;
         for l in &links {
@@ -68,8 +69,15 @@ impl<T: Real> LinkPlan<T> {
                 steps.push(Step::Rules { start, end: k });
             }
         }
+        steps.shrink_to_fit();
         let outflow = OutflowNodes::new(&links);
         Self { links, steps, bound, outflow }
+    }
+
+    /// Heap bytes of the links, the plan's steps and the outflow node lists.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::memory::vec_bytes;
+        vec_bytes(&self.links) + vec_bytes(&self.steps) + self.outflow.heap_bytes()
     }
 
     pub fn links(&self) -> &[Link<T>] {

@@ -35,6 +35,12 @@ pub struct SweepAndPrune {
 }
 
 impl SweepAndPrune {
+    /// Heap bytes of the sort order and the edge lists.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::memory::vec_bytes;
+        vec_bytes(&self.order) + vec_bytes(&self.left) + vec_bytes(&self.images)
+    }
+
     /// An empty search structure.
     pub fn new() -> Self {
         SweepAndPrune::default()

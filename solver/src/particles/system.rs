@@ -434,6 +434,24 @@ impl DemSystem {
     }
 
     /// The discs.
+    /// Heap bytes of the discs, bodies, per-disc forces, contacts, contact history and the
+    /// neighbour search.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::memory::{map_bytes, vec_bytes};
+        vec_bytes(&self.discs)
+            + vec_bytes(&self.walls)
+            + vec_bytes(&self.obstacles)
+            + vec_bytes(&self.outlets)
+            + vec_bytes(&self.removals)
+            + vec_bytes(&self.forces)
+            + vec_bytes(&self.torques)
+            + map_bytes(&self.history)
+            + map_bytes(&self.previous_history)
+            + vec_bytes(&self.contacts)
+            + self.search.heap_bytes()
+            + vec_bytes(&self.neighbours.pairs)
+    }
+
     pub fn discs(&self) -> &[Disc] {
         &self.discs
     }

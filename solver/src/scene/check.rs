@@ -264,11 +264,8 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         positive("length_scale", l)?;
     }
 
-    let bytes_per_value = match s.precision {
-        Precision::F32 => 4.0,
-        Precision::F64 => 8.0,
-    };
-    let memory_bytes = 2.0 * 9.0 * ((nx + 2) * (ny + 2)) as f64 * bytes_per_value + (nx * ny) as f64;
+    let memory = super::memory::estimate(s);
+    let memory_bytes = memory.total();
     if memory_bytes > limits.memory_bytes {
         return Err(SceneError::new(
             "lattice.nodes",
@@ -338,6 +335,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         steps,
         dem_substeps,
         memory_bytes,
+        memory,
         wall_seconds_estimate,
     };
     Ok(CheckedScene { scene: s.clone(), derived, warnings })

@@ -148,7 +148,7 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
     };
     let d = &checked.derived();
     eprintln!(
-        "scene {}: {} × {} nodes, τ = {:.5}, ν = {:.4e} m²/s, Ma = {:.4}, Re = {:.4}, {} steps{}",
+        "scene {}: {} × {} nodes, τ = {:.5}, ν = {:.4e} m²/s, Ma = {:.4}, Re = {:.4}, {} steps{}, {:.1} MiB",
         if checked.scene().name.is_empty() { scene_path.display().to_string() } else { checked.scene().name.clone() },
         checked.scene().lattice.nodes[0],
         checked.scene().lattice.nodes[1],
@@ -157,7 +157,8 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
         d.mach,
         d.reynolds,
         d.steps,
-        if d.dem_substeps > 1 { format!(", {} DEM sub-steps per step", d.dem_substeps) } else { String::new() }
+        if d.dem_substeps > 1 { format!(", {} DEM sub-steps per step", d.dem_substeps) } else { String::new() },
+        d.memory_bytes / (1u64 << 20) as f64
     );
     for w in checked.warnings() {
         eprintln!("warning: {w}");
@@ -252,6 +253,8 @@ fn execute<T: Real>(mut sim: Simulation<T>, out: &Path, checked: &solver::scene:
         "derived": checked.derived(),
         "warnings": checked.warnings(),
         "steps_run": sim.fluid.steps(),
+        // What the buffers held at the end, beside the estimate in `derived.memory`.
+        "memory_measured": sim.memory(),
         "simulated_seconds": sim.time(),
         "wall_seconds": seconds,
         "mlups": mlups,
