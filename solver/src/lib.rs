@@ -8,6 +8,7 @@ pub mod coupling;
 pub mod fluid;
 pub mod initial_field;
 pub mod lattice;
+mod memory;
 pub mod particles;
 pub mod real;
 pub mod scene;

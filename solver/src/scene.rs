@@ -14,9 +14,11 @@ use serde::{Deserialize, Serialize};
 
 mod check;
 mod json;
+mod memory;
 mod particles;
 use check::{check, finite2, non_negative, positive};
 pub use json::MAX_SCENE_BYTES;
+pub use memory::Memory;
 
 /// Lattice Mach number above which a scene is refused.
 pub const MACH_LIMIT: f64 = 0.3;
@@ -41,6 +43,10 @@ pub const ME_MIN_RADIUS_CELLS: f64 = 2.0;
 /// step (10⁴ sub-steps of one disc take longer than a 256² fluid step), and a value far above
 /// it is almost always a Δt_DEM typed in the wrong unit; a run with 10⁹ would not finish.
 pub const MAX_DEM_SUBSTEPS: usize = 10_000;
+
+/// Most ParaView snapshots a scene may ask for (`output.vtk_every`): each is a file of
+/// 32 bytes per node, and beyond it a run is mostly writing.
+pub const MAX_SNAPSHOTS: u64 = 10_000;
 
 /// Most fluid steps a scene may ask for: 10⁹ steps of a 64² lattice at 50 MLUPS take a day,
 /// and a count beyond it is almost always a duration or Δt in the wrong unit.
@@ -354,6 +360,24 @@ pub struct OutputSpec {
     /// Write the final fields as a VTK image-data file.
     #[serde(default = "default_true")]
     pub vtk: bool,
+    /// Interval (s) of the ParaView time series (fluid `.vti` and discs `.vtp` snapshots in a
+    /// `.pvd` collection); none when absent.
+    #[serde(default)]
+    pub vtk_every: Option<f64>,
+    /// Encoding of the VTK files.
+    #[serde(default)]
+    pub vtk_format: VtkFormat,
+}
+
+/// How VTK files are written.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum VtkFormat {
+    /// Raw appended binary (ParaView's XML format with a UInt64 byte count per array).
+    #[default]
+    Binary,
+    /// Text, for reading by eye.
+    Ascii,
 }
 
 fn default_true() -> bool {
@@ -429,8 +453,10 @@ pub struct Derived {
     pub steps: u64,
     /// DEM sub-steps per fluid step (1 without particles).
     pub dem_substeps: usize,
-    /// Bytes the two population buffers need.
+    /// Bytes the run allocates (the total of `memory`).
     pub memory_bytes: f64,
+    /// The same by buffer: populations, masks, obstacle nodes, links, PSM map, DEM.
+    pub memory: Memory,
     /// Estimated wall time of the run (s), at [`ESTIMATE_NODE_UPDATES_PER_SECOND`] and
     /// [`ESTIMATE_DISC_UPDATES_PER_SECOND`].
     pub wall_seconds_estimate: f64,

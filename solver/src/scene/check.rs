@@ -307,11 +307,8 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         positive("length_scale", l)?;
     }
 
-    let bytes_per_value = match s.precision {
-        Precision::F32 => 4.0,
-        Precision::F64 => 8.0,
-    };
-    let memory_bytes = 2.0 * 9.0 * ((nx + 2) * (ny + 2)) as f64 * bytes_per_value + (nx * ny) as f64;
+    let memory = super::memory::estimate(s);
+    let memory_bytes = memory.total();
     if memory_bytes > limits.memory_bytes {
         return Err(SceneError::new(
             "lattice.nodes",
@@ -333,6 +330,19 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         ));
     }
     let steps = steps as u64;
+    if let Some(every) = s.output.vtk_every {
+        positive("output.vtk_every", every)?;
+        let snapshots = (steps as f64 / (every / s.lattice.dt).round().max(1.0)).floor() + 1.0;
+        if snapshots > MAX_SNAPSHOTS as f64 {
+            return Err(SceneError::new(
+                "output.vtk_every",
+                format!(
+                    "gives {snapshots} ParaView snapshots over {steps} steps; at most {MAX_SNAPSHOTS} are allowed (output.vtk_every ≥ {:e} s)",
+                    s.duration / (MAX_SNAPSHOTS - 1) as f64
+                ),
+            ));
+        }
+    }
     let node_updates = (nx * ny) as f64 * steps as f64;
     let disc_updates = s.particles.len() as f64 * dem_substeps as f64 * steps as f64;
     let wall_seconds_estimate =
@@ -368,6 +378,7 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         steps,
         dem_substeps,
         memory_bytes,
+        memory,
         wall_seconds_estimate,
     };
     Ok(CheckedScene { scene: s.clone(), derived, warnings })

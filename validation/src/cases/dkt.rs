@@ -135,7 +135,13 @@ pub fn dkt_scene_with(
         gravity: [0.0, -G],
         velocity_scale: Some(0.35),
         length_scale: Some(DIAMETER),
-        output: OutputSpec { every: 0.005, probes: vec![], vtk: false },
+        output: OutputSpec {
+            every: 0.005,
+            probes: vec![],
+            vtk: false,
+            vtk_every: None,
+            vtk_format: Default::default(),
+        },
     }
 }
 
