@@ -165,7 +165,13 @@ impl BedSetup {
             gravity: [0.0, -G],
             velocity_scale: Some(0.1),
             length_scale: Some(2.0 * R_LARGE),
-            output: OutputSpec { every: 0.01, probes: Vec::new(), vtk: false },
+            output: OutputSpec {
+                every: 0.01,
+                probes: Vec::new(),
+                vtk: false,
+                vtk_every: None,
+                vtk_format: Default::default(),
+            },
         }
     }
 }

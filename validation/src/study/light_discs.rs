@@ -130,7 +130,13 @@ impl Setup {
             gravity: [0.0, -g],
             velocity_scale: Some(self.faxen_velocity()),
             length_scale: None,
-            output: OutputSpec { every: self.steps as f64 * DT, probes: Vec::new(), vtk: false },
+            output: OutputSpec {
+                every: self.steps as f64 * DT,
+                probes: Vec::new(),
+                vtk: false,
+                vtk_every: None,
+                vtk_format: Default::default(),
+            },
         }
     }
 }
