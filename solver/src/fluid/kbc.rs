@@ -21,7 +21,7 @@
 
 use super::collision::Collide;
 use super::forcing::guo_source;
-use crate::lattice::{equilibrium, moments, Q};
+use crate::lattice::{moments, E, Q, W};
 use crate::real::Real;
 
 /// The entropic KBC operator (N1 decomposition), shear rate 1/τ.
@@ -65,7 +65,16 @@ impl<T: Real> Kbc<T> {
         let inv = T::ONE / rho;
         let h = T::from_f64(0.5);
         let (ux, uy) = if FORCED { ((jx + h * fx) * inv, (jy + h * fy) * inv) } else { (jx * inv, jy * inv) };
-        let feq = equilibrium(rho, ux, uy);
+        // f^eq_i = w_i ρ g_i; the g_i also weight the entropic products below.
+        let (c3, c45) = (T::from_f64(3.0), T::from_f64(4.5));
+        let usq = T::from_f64(1.5) * (ux * ux + uy * uy);
+        let mut g = [T::ZERO; Q];
+        let mut feq = [T::ZERO; Q];
+        for i in 0..Q {
+            let eu = T::from_f64(E[i][0] as f64) * ux + T::from_f64(E[i][1] as f64) * uy;
+            g[i] = T::ONE + c3 * eu + c45 * eu * eu - usq;
+            feq[i] = T::from_f64(W[i]) * rho * g[i];
+        }
         let s = if FORCED { guo_source(ux, uy, fx, fy) } else { [T::ZERO; Q] };
         let mut d = [T::ZERO; Q];
         for i in 0..Q {
@@ -76,16 +85,28 @@ impl<T: Real> Kbc<T> {
         let n4 = q * (d[1] + d[3] - d[2] - d[4]);
         let p4 = q * (d[5] - d[6] + d[7] - d[8]);
         let ds = [T::ZERO, n4, -n4, n4, -n4, p4, -p4, p4, -p4];
-        let (mut sh, mut hh) = (T::ZERO, T::ZERO);
         let mut dh = [T::ZERO; Q];
         for i in 0..Q {
             dh[i] = d[i] - ds[i];
-            let w = dh[i] / feq[i];
-            sh += ds[i] * w;
-            hh += dh[i] * w;
         }
+        // ⟨X|Y⟩ = Σ X_i Y_i / (w_i ρ g_i). Only the ratio of two products enters γ, so both are
+        // multiplied by ρ Π g_j: the weights become c_i = Π_{j≠i} g_j (prefix × suffix
+        // products) and one division remains instead of nine (divisions set the kernel's cost).
+        let mut pre = [T::ONE; Q];
+        for i in 1..Q {
+            pre[i] = pre[i - 1] * g[i - 1];
+        }
+        let mut suf = T::ONE;
+        let (mut sh, mut hh) = (T::ZERO, T::ZERO);
+        for i in (0..Q).rev() {
+            let c = pre[i] * suf * T::from_f64(1.0 / W[i]);
+            suf *= g[i];
+            sh += ds[i] * dh[i] * c;
+            hh += dh[i] * dh[i] * c;
+        }
+        // suf is now Π g_j; ⟨Δh|Δh⟩ > floor · ρ  ⟺  hh > floor · ρ² Π g_j.
         // Branch-free: both lanes are computed and one is selected, so blocks stay vectorised.
-        let active = hh > self.floor * rho;
+        let active = hh > self.floor * rho * rho * suf;
         let denom = if active { hh } else { T::ONE };
         let entropic = self.two_tau - (T::from_f64(2.0) - self.two_tau) * (sh / denom);
         let gamma = if active { entropic } else { T::from_f64(2.0) };

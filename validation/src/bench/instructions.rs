@@ -8,7 +8,7 @@
 use super::BenchError;
 use serde::Serialize;
 use solver::fluid::stream_collide::Isa;
-use solver::fluid::{Bgk, CollisionOperator, Fluid, Mrt, Sides, Trt};
+use solver::fluid::{Bgk, CollisionOperator, Fluid, Kbc, Mrt, Sides, Trt};
 use solver::Real;
 use std::process::Command;
 
@@ -40,6 +40,7 @@ pub fn operator<T: Real>(name: &str) -> CollisionOperator<T> {
     match name {
         "trt" => CollisionOperator::Trt(Trt::new(tau, 3.0 / 16.0)),
         "mrt" => CollisionOperator::Mrt(Mrt::new(tau, 1.64, 1.54, Mrt::<T>::s_q_from_magic(tau, 3.0 / 16.0))),
+        "kbc" => CollisionOperator::Kbc(Kbc::new(tau)),
         _ => CollisionOperator::Bgk(Bgk::new(tau)),
     }
 }

@@ -129,7 +129,7 @@ impl Settings {
     }
 }
 
-const OPERATORS: [&str; 3] = ["bgk", "trt", "mrt"];
+const OPERATORS: [&str; 4] = ["bgk", "trt", "mrt", "kbc"];
 
 fn pool(threads: usize) -> Result<ThreadPool, BenchError> {
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| BenchError::Probe(e.to_string()))

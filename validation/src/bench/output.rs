@@ -46,7 +46,8 @@ pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> 
         ));
     }
     for p in ["f64", "f32"] {
-        for (op, limit) in [("trt", 0.9), ("mrt", 0.75)] {
+        // KBC: at most 1.3× BGK's cost per update.
+        for (op, limit) in [("trt", 0.9), ("mrt", 0.75), ("kbc", 1.0 / 1.3)] {
             out.push(target(
                 format!("{p}, {all} threads, {memory_n}²: {op} / bgk MLUPS"),
                 mlups(op, p, all, memory_n) / mlups("bgk", p, all, memory_n),
