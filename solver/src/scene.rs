@@ -23,9 +23,10 @@ pub const MACH_WARNING: f64 = 0.1;
 /// `lbdem study stability`: the smallest over the double shear layer (64², κ = 80)
 /// and the cylinder channel (10 cells per diameter) at u = 0.05 and 0.1. The maps' stable
 /// boundary runs along τ − ½ ∝ u, i.e. a fixed u/ν; a scene above it is run with a warning.
-/// (BGK, TRT with Λ = 3/16, MRT with the default rates; KBC's entry is BGK's, a lower bound
-/// until the study has mapped it.)
-pub const STABLE_GRID_REYNOLDS: [(&str, f64); 4] = [("bgk", 110.0), ("trt", 12.0), ("mrt", 10.0), ("kbc", 110.0)];
+/// (BGK, TRT with Λ = 3/16, MRT with the default rates; KBC stayed stable at the smallest
+/// τ − ½ searched, 1e-5, on both tests at u = 0.05 and 0.1 over 20 convective times: its entry
+/// u/ν = 0.05/(1e-5/3) is a lower bound.)
+pub const STABLE_GRID_REYNOLDS: [(&str, f64); 4] = [("bgk", 110.0), ("trt", 12.0), ("mrt", 10.0), ("kbc", 15_000.0)];
 
 /// Below this many cells per radius a settling disc's terminal velocity was more than 10 % off
 /// Faxén's in the stability study (12.5 % at 3 cells, 28 % at 2; 7 % at 4).

@@ -461,7 +461,7 @@ mod tests {
         for (t, bw) in [(1, bw1), (2, bw2)] {
             for p in ["f64", "f32"] {
                 let scale = if p == "f32" { 2.0 } else { 1.0 } * bw * 1e3 / 144.0;
-                for (op, k) in [("bgk", 0.9), ("trt", 0.88), ("mrt", 0.85)] {
+                for (op, k) in [("bgk", 0.9), ("trt", 0.88), ("mrt", 0.85), ("kbc", 0.8)] {
                     runs.push(run(op, p, t, 256, 1.2 * k * scale, bw));
                     runs.push(run(op, p, t, 2048, k * scale, bw));
                 }
