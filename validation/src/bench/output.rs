@@ -46,7 +46,8 @@ pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> 
         ));
     }
     for p in ["f64", "f32"] {
-        for (op, limit) in [("trt", 0.9), ("mrt", 0.75)] {
+        // KBC: at most 1.3× BGK's cost per update.
+        for (op, limit) in [("trt", 0.9), ("mrt", 0.75), ("kbc", 1.0 / 1.3)] {
             out.push(target(
                 format!("{p}, {all} threads, {memory_n}²: {op} / bgk MLUPS"),
                 mlups(op, p, all, memory_n) / mlups("bgk", p, all, memory_n),
@@ -460,7 +461,7 @@ mod tests {
         for (t, bw) in [(1, bw1), (2, bw2)] {
             for p in ["f64", "f32"] {
                 let scale = if p == "f32" { 2.0 } else { 1.0 } * bw * 1e3 / 144.0;
-                for (op, k) in [("bgk", 0.9), ("trt", 0.88), ("mrt", 0.85)] {
+                for (op, k) in [("bgk", 0.9), ("trt", 0.88), ("mrt", 0.85), ("kbc", 0.8)] {
                     runs.push(run(op, p, t, 256, 1.2 * k * scale, bw));
                     runs.push(run(op, p, t, 2048, k * scale, bw));
                 }
