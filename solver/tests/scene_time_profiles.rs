@@ -83,3 +83,16 @@ fn a_profiled_inflow_enters_the_mach_number_at_its_largest_factor() {
     // 3 × 0.02 m/s at Δx/Δt = 1 m/s: lattice 0.06, Ma = 0.06 √3.
     assert!((checked.derived().mach - 0.06 * 3f64.sqrt()).abs() < 1e-12, "{}", checked.derived().mach);
 }
+
+#[test]
+fn parameters_given_to_a_variant_without_any_are_refused_naming_them() {
+    let parse = |v: &Value| Scene::from_json(&v.to_string()).map(|_| ()).unwrap_err().field;
+    let mut v = periodic_box(Value::Null);
+    v["collision"] = json!({"operator": "bgk", "magic": 0.25});
+    assert_eq!(parse(&v), "collision.magic");
+    v["collision"] = json!({"operator": "kbc", "s_q": 1.9});
+    assert_eq!(parse(&v), "collision.s_q");
+    v["collision"] = json!({"operator": "bgk"});
+    v["boundaries"]["south"] = json!({"type": "wall", "velocity": [0.01, 0.0]});
+    assert_eq!(parse(&v), "boundaries.south.velocity");
+}

@@ -41,6 +41,7 @@
 
 pub mod discs;
 pub mod moving_bounce_back;
+pub mod options;
 pub mod psm;
 pub mod refill;
 pub mod solid_fraction;

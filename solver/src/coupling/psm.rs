@@ -25,11 +25,11 @@
 //! Only the cells of each disc's bounding box are visited, in a fixed order (discs in order,
 //! then cells sorted by node index), so the result does not depend on the number of threads.
 
+pub use super::options::{SolidCollision, Weighting};
 use super::solid_fraction::cell_fraction;
 use crate::fluid::{CollisionOperator, Layout};
 use crate::lattice::{equilibrium, E, OPP, Q};
 use crate::real::Real;
-pub use crate::scene::{SolidCollision, Weighting};
 
 /// The options of the method.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

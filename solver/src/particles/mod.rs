@@ -45,6 +45,7 @@ pub mod integrator;
 pub mod neighbours;
 pub mod obstacle;
 pub mod outlet;
+pub mod params;
 pub mod periodic;
 mod reaction;
 mod surface;

@@ -13,6 +13,27 @@ pub const MAX_SCENE_BYTES: usize = 64 << 20;
 
 /// Refuses a text longer than [`MAX_SCENE_BYTES`] and any object with a key given twice,
 /// naming the key's dotted path and the line and column of the second one.
+/// serde lets an internally tagged variant without fields take any extra key silently
+/// (`{"operator": "bgk", "magic": 0.25}` would run BGK): those keys are refused here, naming them.
+pub(super) fn refuse_parameters_of_plain_variants(
+    obj: &serde_json::Map<String, serde_json::Value>,
+) -> Result<(), SceneError> {
+    let plain = |field: &str, v: Option<&serde_json::Value>, tag: &str, variants: &[&str]| {
+        let Some(o) = v.and_then(|v| v.as_object()) else { return Ok(()) };
+        let Some(name) = o.get(tag).and_then(|t| t.as_str()).filter(|n| variants.contains(n)) else { return Ok(()) };
+        match o.keys().find(|k| k.as_str() != tag) {
+            Some(k) => Err(SceneError::new(format!("{field}.{k}"), format!("`{name}` takes no parameters"))),
+            None => Ok(()),
+        }
+    };
+    plain("collision", obj.get("collision"), "operator", &["bgk", "kbc"])?;
+    let sides = obj.get("boundaries").and_then(|b| b.as_object());
+    for side in ["west", "east", "south", "north"] {
+        plain(&format!("boundaries.{side}"), sides.and_then(|b| b.get(side)), "type", &["periodic", "wall"])?;
+    }
+    Ok(())
+}
+
 pub(super) fn refuse_oversized_or_duplicated(text: &str) -> Result<(), SceneError> {
     if text.len() > MAX_SCENE_BYTES {
         return Err(SceneError::new(
