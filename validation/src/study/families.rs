@@ -14,7 +14,8 @@ use crate::cases::cylinder_setup::{self, Benchmark, Operator, Precision, RunSpec
 use crate::cases::support::relative_l2;
 use serde::Serialize;
 use solver::fluid::{Bgk, CollisionOperator, Fluid, Kbc, Mrt, Sides, Trt};
-use solver::lattice::{equilibrium, CS2, E, Q, W};
+use solver::lattice::{equilibrium, CS2};
+use solver::scene::InitialField;
 use solver::Real;
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -218,31 +219,10 @@ fn taylor_green_typed<T: Real>(cfg: &Config, nu: Option<f64>) -> Result<Measurem
 }
 
 /// The exact vortex at t = 0 with its Chapman–Enskog non-equilibrium part (post-collision
-/// populations), as `cases::taylor_green::run_tg` starts it.
+/// populations): the scene's `taylor_green` initial field, as the `taylor-green` case starts it.
 fn initialise_taylor_green<T: Real>(fluid: &mut Fluid<T>, n: usize, u0: f64, tau: f64) {
-    let k = 2.0 * PI / n as f64;
-    fluid.initialise_populations(|i, j| {
-        let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
-        let (cx, sx, cy, sy) = ((k * x).cos(), (k * x).sin(), (k * y).cos(), (k * y).sin());
-        let (u, v) = (-u0 * cx * sy, u0 * sx * cy);
-        let p = -(u0 * u0 / 4.0) * ((2.0 * k * x).cos() + (2.0 * k * y).cos());
-        let rho = 1.0 + p / CS2;
-        let grad = [[u0 * k * sx * sy, u0 * k * cx * cy], [-u0 * k * cx * cy, -u0 * k * sx * sy]];
-        let feq = equilibrium(rho, u, v);
-        let mut f = [0.0; Q];
-        for q in 0..Q {
-            let e = [E[q][0] as f64, E[q][1] as f64];
-            let mut qd = 0.0;
-            for a in 0..2 {
-                for b in 0..2 {
-                    qd += e[a] * e[b] * grad[a][b];
-                }
-            }
-            let fneq = -tau * W[q] * rho / CS2 * qd;
-            f[q] = feq[q] + (1.0 - 1.0 / tau) * fneq;
-        }
-        f
-    });
+    let field = InitialField::TaylorGreen { amplitude: u0 };
+    fluid.initialise_populations(|i, j| field.populations(i, j, n, n, tau, u0));
 }
 
 // ---------------------------------------------------------------------------------------------
