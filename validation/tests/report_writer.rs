@@ -224,6 +224,9 @@ fn readme_lists_cases_checks_images_and_sections() {
         .unwrap();
     write_section(tmp.path(), "20-bench", "Benchmark", "MLUPS table here").unwrap();
     write_section(tmp.path(), "10-study", "Study", "a study").unwrap();
+    write_section(tmp.path(), "taylor_green", "Vortex details", "the case's own section").unwrap();
+    let long = format!("First paragraph of a long section.\n\n{}", "a row of a long table\n".repeat(400));
+    write_section(tmp.path(), "30-long", "Long", &long).unwrap();
 
     write_readme(tmp.path(), std::slice::from_ref(&r), &[("Notes".to_string(), "Extra body.".to_string())]).unwrap();
     let md = fs::read_to_string(tmp.path().join("README.md")).unwrap();
@@ -244,7 +247,23 @@ fn readme_lists_cases_checks_images_and_sections() {
     let study = md.find("## Study").unwrap();
     let bench = md.find("## Benchmark").unwrap();
     assert!(notes < study && study < bench, "sections in order");
-    assert_eq!(visible_files(&tmp.path().join("sections")), vec!["10-study.md", "20-bench.md"]);
+    // A case's own section sits under the case, one heading level down.
+    let own = md.find("### Vortex details").expect("case section nested under its case");
+    assert!(md.find("## taylor_green").unwrap() < own && own < notes, "{md}");
+    // A long section keeps its heading and first paragraph; the rest is a page of its own.
+    assert!(
+        md.contains("## Long\n\nFirst paragraph of a long section.\n\nThe whole section: [30-long.md](30-long.md).")
+    );
+    assert!(!md.contains("a row of a long table"));
+    let page = fs::read_to_string(tmp.path().join("30-long.md")).unwrap();
+    assert_eq!(page.matches("a row of a long table").count(), 400);
+    // Each source once, as a numbered note under its table.
+    assert!(md.contains("| [1] |"), "{md}");
+    assert!(md.contains("\n[1] "), "{md}");
+    assert_eq!(
+        visible_files(&tmp.path().join("sections")),
+        vec!["10-study.md", "20-bench.md", "30-long.md", "taylor_green.md"]
+    );
 }
 
 #[test]

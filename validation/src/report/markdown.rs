@@ -224,7 +224,7 @@ fn provenance_line(r: &CaseResult) -> String {
     }
 }
 
-fn push_case(out: &mut String, dir: &Path, r: &CaseResult) {
+fn push_case(out: &mut String, dir: &Path, r: &CaseResult, section: Option<&str>) {
     out.push_str(&format!("## {}\n\n", r.case));
     out.push_str(&format!(
         "**{}** · wall time {} · {} MLUPS · {} · [result.json]({}/result.json) (configuration, series, provenance)\n\n",
@@ -245,11 +245,20 @@ fn push_case(out: &mut String, dir: &Path, r: &CaseResult) {
     } else if r.checks.is_empty() {
         out.push_str("No checks (a case without checks does not pass).\n\n");
     } else {
+        // Sources repeat across a case's checks: each is printed once, below the table.
+        let mut sources: Vec<&str> = Vec::new();
         out.push_str("| Check | Value | Reference | Criterion | Result | Source |\n");
         out.push_str("|---|---:|---:|---|---|---|\n");
         for c in &r.checks {
+            let n = match sources.iter().position(|s| *s == c.source) {
+                Some(i) => i + 1,
+                None => {
+                    sources.push(&c.source);
+                    sources.len()
+                }
+            };
             out.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} | {} | [{n}] |\n",
                 escape_cell(&c.name),
                 format_value(c.value),
                 match c.comparator {
@@ -258,20 +267,51 @@ fn push_case(out: &mut String, dir: &Path, r: &CaseResult) {
                 },
                 escape_cell(&format_criterion(c)),
                 pass_fail(c.passed),
-                escape_cell(&c.source),
             ));
+        }
+        out.push('\n');
+        for (i, source) in sources.iter().enumerate() {
+            out.push_str(&format!("[{}] {}  \n", i + 1, source.replace(['\n', '\r'], " ")));
         }
         out.push('\n');
     }
     if !r.series.is_empty() {
-        let list: Vec<String> =
-            r.series.iter().map(|(name, s)| format!("`{name}` ({} points)", s.x.len().min(s.y.len()))).collect();
-        out.push_str(&format!("Series: {}.\n\n", list.join(", ")));
+        let points: usize = r.series.values().map(|s| s.x.len().min(s.y.len())).sum();
+        out.push_str(&format!("{} series ({points} points) in result.json.\n\n", r.series.len()));
+    }
+    if let Some(body) = section {
+        out.push_str(&format!("{}\n\n", demote_headings(body.trim())));
     }
     for img in case_images(dir, &r.case) {
         let stem = img.rsplit_once('.').map(|(s, _)| s).unwrap_or(&img).to_string();
         out.push_str(&format!("![{}]({}/{})\n\n", stem, link_path(&r.case), link_path(&img)));
     }
+}
+
+/// Sections longer than this are written as their own page beside the README, which keeps
+/// their heading, first paragraph and a link (the README stays readable at a glance).
+const INLINE_SECTION_BYTES: usize = 4096;
+
+/// `body` for the README: itself when short, otherwise its heading and first paragraph with a
+/// link to `dir/<stem>.md`, written atomically with the whole body.
+fn linked_if_long(dir: &Path, stem: &str, body: &str) -> io::Result<String> {
+    if body.len() <= INLINE_SECTION_BYTES {
+        return Ok(format!("{body}\n\n"));
+    }
+    let page = format!("{stem}.md");
+    write_atomic(&dir.join(&page), format!("{body}\n").as_bytes())?;
+    let mut paragraphs = body.split("\n\n").filter(|p| !p.trim().is_empty());
+    let heading = paragraphs.next().unwrap_or_default();
+    let first = paragraphs.next().unwrap_or_default();
+    Ok(format!("{heading}\n\n{first}\n\nThe whole section: [{page}]({}).\n\n", link_path(&page)))
+}
+
+/// A section's headings one level down, so it nests under its case's `##` heading.
+fn demote_headings(body: &str) -> String {
+    body.lines()
+        .map(|l| if l.starts_with('#') { format!("#{l}") } else { l.to_string() })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The fidelity a report directory holds, from its name (`reports/<fidelity>`).
@@ -345,20 +385,20 @@ pub fn write_readme(dir: &Path, results: &[CaseResult], extra_sections: &[(Strin
         out.push_str("No cases have been run.\n\n");
     }
 
+    // A section named after a case belongs under that case; the others follow the cases.
+    let mut sections = section_files(dir)?;
     for c in &cases {
-        push_case(&mut out, dir, c);
+        let own = sections.iter().position(|(stem, _)| *stem == c.case).map(|i| sections.remove(i).1);
+        push_case(&mut out, dir, c, own.as_deref());
     }
 
     for (title, body) in extra_sections {
         out.push_str(&format!("## {title}\n\n{}\n\n", body.trim_end()));
     }
-    for (stem, body) in section_files(dir)? {
+    for (stem, body) in sections {
         let body = body.trim();
-        if body.starts_with('#') {
-            out.push_str(&format!("{body}\n\n"));
-        } else {
-            out.push_str(&format!("## {stem}\n\n{body}\n\n"));
-        }
+        let body = if body.starts_with('#') { body.to_string() } else { format!("## {stem}\n\n{body}") };
+        out.push_str(&linked_if_long(dir, &stem, &body)?);
     }
 
     let text = format!("{}\n", out.trim_end());
