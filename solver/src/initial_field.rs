@@ -16,6 +16,10 @@ pub enum InitialField {
     /// The populations are the equilibrium plus the Chapman–Enskog non-equilibrium part of
     /// this field, so the start adds no first-order error.
     TaylorGreen { amplitude: f64 },
+    /// The developed plane Poiseuille profile of the scene's body force g between walls on the
+    /// south and north sides, u(y) = g_x y (H − y) / (2ν), at equilibrium with ρ = ρ_f: a
+    /// channel that starts at its analytical state, so only the wall layer has to develop.
+    Poiseuille,
 }
 
 impl InitialField {
@@ -37,6 +41,7 @@ impl InitialField {
                 }
                 Ok(())
             }
+            InitialField::Poiseuille => Ok(()),
         }
     }
 
@@ -46,13 +51,17 @@ impl InitialField {
             InitialField::TaylorGreen { amplitude } => {
                 amplitude.abs() * (1.0f64).max(nodes[1] as f64 / nodes[0] as f64)
             }
+            // Set by the scene checker from the body force and the viscosity.
+            InitialField::Poiseuille => 0.0,
         }
     }
 
     /// The post-collision populations of node (i, j) of an `nx` × `ny` lattice at relaxation
-    /// time `tau`, with the amplitude `u0` already in lattice units.
+    /// time `tau`, with the amplitude `u0` already in lattice units (the Taylor–Green vortex;
+    /// the Poiseuille profile depends on the body force and is set by the simulation).
     pub fn populations(&self, i: usize, j: usize, nx: usize, ny: usize, tau: f64, u0: f64) -> [f64; Q] {
         match self {
+            InitialField::Poiseuille => equilibrium(1.0, 0.0, 0.0),
             InitialField::TaylorGreen { .. } => {
                 let (kx, ky) = (2.0 * PI / nx as f64, 2.0 * PI / ny as f64);
                 let r = kx / ky;

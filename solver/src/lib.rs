@@ -6,6 +6,7 @@
 
 pub mod coupling;
 pub mod fluid;
+pub mod grid_sequencing;
 pub mod initial_field;
 pub mod lattice;
 mod memory;
@@ -13,6 +14,7 @@ pub mod particles;
 pub mod real;
 pub mod scene;
 pub mod simulation;
+pub mod steady;
 pub mod time_profile;
 pub mod units;
 

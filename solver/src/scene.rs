@@ -7,8 +7,10 @@
 //! bounce-back), node (i, j) has its centre at ((i + ½) Δx, (j + ½) Δx).
 
 pub use crate::coupling::options::{BounceBackInterpolation, CouplingMethod, CouplingSpec, SolidCollision, Weighting};
+pub use crate::grid_sequencing::InitialState;
 pub use crate::initial_field::InitialField;
 use crate::lattice::CS2;
+pub use crate::steady::SteadySpec;
 pub use crate::time_profile::TimeProfile;
 use crate::units::{tau_from_viscosity, viscosity_from_tau, UnitSystem};
 use serde::{Deserialize, Serialize};
@@ -296,6 +298,10 @@ pub struct OutputSpec {
     /// Encoding of the VTK files.
     #[serde(default)]
     pub vtk_format: VtkFormat,
+    /// Write the final state (`state.bin`, 97 bytes per node) for a later scene's
+    /// `initial_state`.
+    #[serde(default)]
+    pub state: bool,
 }
 
 /// How VTK files are written.
@@ -341,6 +347,13 @@ pub struct Scene {
     /// A named analytical initial field instead of the uniform `initial_velocity`.
     #[serde(default)]
     pub initial_field: Option<InitialField>,
+    /// Start from the final state of an earlier run (grid sequencing onto this lattice).
+    #[serde(default)]
+    pub initial_state: Option<InitialState>,
+    /// Selective frequency damping towards a steady state, and the rule that ends the run
+    /// there.
+    #[serde(default)]
+    pub steady: Option<SteadySpec>,
     pub boundaries: BoundariesSpec,
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
@@ -459,6 +472,8 @@ const TOP_LEVEL: &[&str] = &[
     "body_force_profile",
     "initial_velocity",
     "initial_field",
+    "initial_state",
+    "steady",
     "boundaries",
     "obstacles",
     "particles",
@@ -526,6 +541,8 @@ struct SectionProbe {
     body_force_profile: Option<TimeProfile>,
     initial_velocity: Option<[f64; 2]>,
     initial_field: Option<InitialField>,
+    initial_state: Option<InitialState>,
+    steady: Option<SteadySpec>,
     boundaries: Option<BoundariesSpec>,
     obstacles: Option<Vec<ObstacleSpec>>,
     particles: Option<Vec<ParticleSpec>>,

@@ -3,18 +3,21 @@
 
 use crate::coupling::{CoupledDiscs, CouplingError, PsmParams};
 use crate::fluid::curved::Interpolation;
-use crate::fluid::{
-    Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
-};
+use crate::fluid::{Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, SideCondition, Sides, Trt, VelocityProfile};
 use crate::particles::{
     ContactParams, DemError, DemParams, DemSystem, Disc, Obstacle, Outlet, Periodicity, Removal, Side, Vector, Wall,
 };
 use crate::real::Real;
 use crate::scene::{
     BounceBackInterpolation, BoundarySpec, CheckedScene, CollisionSpec, CouplingMethod, Derived, ObstacleSpec,
-    Precision, TimeProfile, WallTreatment,
+    Precision, TimeProfile,
 };
 use crate::units::UnitSystem;
+
+mod obstacles;
+use crate::grid_sequencing::SavedState;
+use crate::steady::SteadyState;
+pub use obstacles::{ObstacleInfo, ObstacleLoad};
 
 /// Why a simulation stopped or could not be built.
 #[derive(Clone, Debug, PartialEq)]
@@ -96,14 +99,22 @@ pub struct Simulation<T: Real> {
     pub fluid: Fluid<T>,
     pub units: UnitSystem,
     pub derived: Derived,
-    /// Inflow ramp length in steps (0: none).
-    ramp_steps: f64,
+    /// Inflow ramp length (s; 0: none).
+    ramp: f64,
     /// The velocity sides' amplitude in time, when they follow a profile.
     inflow_profile: Option<TimeProfile>,
     /// The body force (lattice) and its amplitude in time, when it follows a profile.
     force_profile: Option<([f64; 2], TimeProfile)>,
     /// Moving discs and their coupling; `None` for a scene without particles (bare kernel).
     pub particles: Option<CoupledDiscs>,
+    /// The fixed obstacles' walls and the load on each in the last step.
+    obstacles: obstacles::Obstacles<T>,
+    /// The steady-state filter and stop rule of the scene's `steady` section (one plain
+    /// struct: what a checkpoint keeps).
+    pub steady: Option<SteadyState<T>>,
+    /// Drag and lift coefficient per lattice force, 2/(ρ U² L) in lattice units, when the
+    /// scene states `velocity_scale` and `length_scale`.
+    coefficient: Option<f64>,
 }
 
 /// A simulation in the precision its scene asks for.
@@ -114,16 +125,27 @@ pub enum AnySimulation {
 
 impl AnySimulation {
     pub fn from_scene(checked: &CheckedScene) -> Result<Self, SimulationError> {
+        Self::from_scene_with_state(checked, None)
+    }
+
+    /// As [`Simulation::from_scene_with_state`].
+    pub fn from_scene_with_state(checked: &CheckedScene, state: Option<&SavedState>) -> Result<Self, SimulationError> {
         Ok(match checked.scene().precision {
-            Precision::F32 => AnySimulation::F32(Simulation::from_scene(checked)?),
-            Precision::F64 => AnySimulation::F64(Simulation::from_scene(checked)?),
+            Precision::F32 => AnySimulation::F32(Simulation::from_scene_with_state(checked, state)?),
+            Precision::F64 => AnySimulation::F64(Simulation::from_scene_with_state(checked, state)?),
         })
     }
 }
 
 impl<T: Real> Simulation<T> {
-    /// Assembles the run a checked scene describes.
+    /// Assembles the run a checked scene describes (one without `initial_state`).
     pub fn from_scene(checked: &CheckedScene) -> Result<Self, SimulationError> {
+        Self::from_scene_with_state(checked, None)
+    }
+
+    /// Assembles the run a checked scene describes; `state` is the saved state its
+    /// `initial_state` names, read by the caller.
+    pub fn from_scene_with_state(checked: &CheckedScene, state: Option<&SavedState>) -> Result<Self, SimulationError> {
         let s = checked.scene();
         let units = checked.units();
         let d = checked.derived();
@@ -135,23 +157,9 @@ impl<T: Real> Simulation<T> {
             south: side(&b.south, &units, s.fluid.density),
             north: side(&b.north, &units, s.fluid.density),
         };
-        let mut shapes = Vec::new();
-        for (k, o) in s.obstacles.iter().enumerate() {
-            let l = |p: [f64; 2]| [units.length_to_lattice(p[0]), units.length_to_lattice(p[1])];
-            match o {
-                ObstacleSpec::Circle { center, radius, treatment } => {
-                    if *treatment != WallTreatment::Staircase {
-                        return Err(SimulationError::Unsupported {
-                            field: format!("obstacles[{k}].treatment"),
-                            message: format!("{treatment:?} is not assembled by this build; use \"staircase\""),
-                        });
-                    }
-                    shapes.push(Shape::Circle { center: l(*center), radius: units.length_to_lattice(*radius) });
-                }
-                ObstacleSpec::Rectangle { min, max } => shapes.push(Shape::Rectangle { min: l(*min), max: l(*max) }),
-            }
-        }
-        let solid = (!shapes.is_empty()).then(|| crate::fluid::obstacle::solid_mask(nx, ny, &shapes));
+        let periodic = [sides.west == SideCondition::Periodic, sides.south == SideCondition::Periodic];
+        let mut obstacles = obstacles::Obstacles::<T>::new(s, &units, periodic);
+        let solid = obstacles.solid.clone();
         let particles =
             if s.particles.is_empty() { None } else { Some(assemble_particles(checked, &sides, solid.clone())?) };
         // Body force density on the fluid: ρ_f g in lattice units is just the lattice
@@ -161,7 +169,12 @@ impl<T: Real> Simulation<T> {
             .filter(|g| g[0] != 0.0 || g[1] != 0.0)
             .map(|g| [units.acceleration_to_lattice(g[0]), units.acceleration_to_lattice(g[1])]);
         let op = collision_operator::<T>(&s.collision, d.tau);
-        let mut fluid = Fluid::new(nx, ny, op, &sides, solid, force);
+        let links = std::mem::take(&mut obstacles.links);
+        let mut fluid = if links.is_empty() {
+            Fluid::new(nx, ny, op, &sides, solid, force)
+        } else {
+            Fluid::with_links(nx, ny, op, &sides, solid, force, links)
+        };
         let u0 = [units.velocity_to_lattice(s.initial_velocity[0]), units.velocity_to_lattice(s.initial_velocity[1])];
         if u0 != [0.0, 0.0] {
             fluid.initialise(|_, _| (1.0, u0[0], u0[1]));
@@ -169,8 +182,44 @@ impl<T: Real> Simulation<T> {
         if let Some(field) = &s.initial_field {
             let amplitude = match field {
                 crate::initial_field::InitialField::TaylorGreen { amplitude } => units.velocity_to_lattice(*amplitude),
+                crate::initial_field::InitialField::Poiseuille => 0.0,
             };
-            fluid.initialise_populations(|i, j| field.populations(i, j, nx, ny, d.tau, amplitude));
+            match field {
+                crate::initial_field::InitialField::Poiseuille => {
+                    // The developed profile of the body force between the south and north walls.
+                    let g = force.map(|f| f[0]).unwrap_or(0.0);
+                    let (h, nu) = (ny as f64, d.viscosity_lattice);
+                    fluid.initialise(|_, j| {
+                        let y = j as f64 + 0.5;
+                        (1.0, g * y * (h - y) / (2.0 * nu), 0.0)
+                    });
+                }
+                _ => fluid.initialise_populations(|i, j| field.populations(i, j, nx, ny, d.tau, amplitude)),
+            }
+        }
+        match (&s.initial_state, state) {
+            (Some(_), Some(st)) => {
+                if !st.same_domain([nx, ny], units.dx) {
+                    return Err(SimulationError::Unsupported {
+                        field: "initial_state.from_run".into(),
+                        message: format!(
+                            "the saved state spans {} × {} m, the scene {} × {} m",
+                            st.nodes[0] as f64 * st.dx,
+                            st.nodes[1] as f64 * st.dx,
+                            nx as f64 * units.dx,
+                            ny as f64 * units.dx
+                        ),
+                    });
+                }
+                fluid.initialise_populations(|i, j| st.populations_for(units.dx, units.dt, d.tau, i, j));
+            }
+            (Some(_), None) => {
+                return Err(SimulationError::Unsupported {
+                    field: "initial_state.from_run".into(),
+                    message: "the saved state was not read (run the scene with `lbdem run`)".into(),
+                })
+            }
+            _ => {}
         }
         // `check` made every velocity side share one ramp or profile.
         let (ramp, inflow_profile) = [&b.west, &b.east, &b.south, &b.north]
@@ -180,10 +229,26 @@ impl<T: Real> Simulation<T> {
                 _ => None,
             })
             .unwrap_or((0.0, None));
-        let ramp_steps = units.time_to_steps(ramp);
         let force_profile = s.body_force_profile.clone().zip(force);
         let force_profile = force_profile.map(|(p, f)| (f, p));
-        let mut sim = Self { fluid, units, derived: d.clone(), ramp_steps, inflow_profile, force_profile, particles };
+        let steady = s.steady.as_ref().map(|spec| SteadyState::new(spec, nx, units.dt, fluid.populations()));
+        let coefficient = s.velocity_scale.zip(s.length_scale).map(|(u, l)| {
+            let (u, l) = (units.velocity_to_lattice(u), units.length_to_lattice(l));
+            (u, l)
+        });
+        let coefficient = coefficient.map(|(u, l)| 2.0 / (u * u * l));
+        let mut sim = Self {
+            fluid,
+            units,
+            derived: d.clone(),
+            ramp,
+            inflow_profile,
+            force_profile,
+            particles,
+            obstacles,
+            steady,
+            coefficient,
+        };
         sim.update_ramp();
         // Until the first step the state is that of t = 0, and so is the force read with it.
         if let Some((f, p)) = &sim.force_profile {
@@ -195,9 +260,10 @@ impl<T: Real> Simulation<T> {
 
     /// Sets the time-dependent amplitudes for the step that starts now.
     fn update_ramp(&mut self) {
-        if self.ramp_steps > 0.0 {
-            let t = (self.fluid.steps() as f64 / self.ramp_steps).min(1.0);
-            let s = (0.5 * std::f64::consts::PI * t).sin();
+        if self.ramp > 0.0 {
+            // sin²(π t / 2T) at the end of the step, t = t_{n+1}.
+            let t = (self.fluid.steps() + 1) as f64 * self.units.dt;
+            let s = if t >= self.ramp { 1.0 } else { (0.5 * std::f64::consts::PI * t / self.ramp).sin() };
             self.fluid.set_inflow_scale(s * s);
         }
         // The step from t_n to t_{n+1} streams links during (t_n, t_{n+1}) and collides at
@@ -219,9 +285,11 @@ impl<T: Real> Simulation<T> {
     pub fn memory(&self) -> crate::scene::Memory {
         let [populations, mask, solid_nodes, links] = self.fluid.heap_bytes();
         let [copy, psm, dem] = self.particles.as_ref().map(|p| p.heap_bytes()).unwrap_or([0; 3]);
+        let filter = self.steady.as_ref().map(|d| crate::memory::vec_bytes(&d.filtered)).unwrap_or(0);
+        let inside = if self.obstacles.info.is_empty() { 0 } else { crate::memory::vec_bytes(&self.obstacles.inside) };
         crate::scene::Memory {
-            populations: populations as f64,
-            masks: (mask + copy) as f64,
+            populations: (populations + filter) as f64,
+            masks: (mask + copy + inside) as f64,
             solid_nodes: solid_nodes as f64,
             links: links as f64,
             psm: psm as f64,
@@ -237,11 +305,64 @@ impl<T: Real> Simulation<T> {
     /// One fluid step.
     pub fn step(&mut self) -> Result<(), SimulationError> {
         self.update_ramp();
-        match &mut self.particles {
-            None => self.fluid.step()?,
-            Some(p) => p.step(&mut self.fluid)?,
+        let force = self.fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
+        match (&mut self.particles, &mut self.obstacles.psm, self.steady.as_mut()) {
+            (Some(p), _, _) => p.step(&mut self.fluid)?,
+            (None, None, None) => self.fluid.step()?,
+            (None, None, Some(d)) => self.fluid.step_with(|_, dst, _, _| d.apply(dst))?,
+            (None, Some(psm), d) => self.fluid.step_with(|src, dst, layout, op| {
+                psm.collide(src, dst, layout, op, force);
+                if let Some(d) = d {
+                    d.apply(dst);
+                }
+            })?,
+        }
+        self.obstacles.update(self.fluid.last_source());
+        if let Some(d) = self.steady.as_mut() {
+            let fx = self.obstacles.last.first().map(|l| l.force[0]).unwrap_or(f64::NAN);
+            d.history.push(self.coefficient.map(|c| c * fx).unwrap_or(fx));
         }
         Ok(())
+    }
+
+    /// Whether the `steady` stop rule holds now (never without one).
+    pub fn steady_reached(&self) -> bool {
+        self.steady.as_ref().is_some_and(|d| d.reached(self.fluid.steps(), self.units.dt))
+    }
+
+    /// The load on each obstacle (scene order) in the last step, lattice units.
+    pub fn obstacle_loads(&self) -> &[ObstacleLoad] {
+        &self.obstacles.last
+    }
+
+    /// How each obstacle sits on the lattice.
+    pub fn obstacle_info(&self) -> &[ObstacleInfo] {
+        &self.obstacles.info
+    }
+
+    /// Drag and lift coefficients [C_x, C_y] = 2F/(ρ U² L) of each obstacle in the last
+    /// step, when the scene states `velocity_scale` U and `length_scale` L.
+    pub fn obstacle_coefficients(&self) -> Option<Vec<[f64; 2]>> {
+        (0..self.obstacles.last.len()).map(|k| self.obstacle_coefficient(k)).collect()
+    }
+
+    /// As [`Simulation::obstacle_coefficients`] for obstacle `k` (`None` also if there is none).
+    pub fn obstacle_coefficient(&self, k: usize) -> Option<[f64; 2]> {
+        let (c, l) = (self.coefficient?, self.obstacles.last.get(k)?);
+        Some([c * l.force[0], c * l.force[1]])
+    }
+
+    /// Whether the centre of node (x, y) lies inside an obstacle (PSM ones included).
+    pub fn inside_obstacle(&self, x: usize, y: usize) -> bool {
+        self.obstacles.inside.get(y * self.fluid.layout().nx() + x).copied().unwrap_or(false)
+    }
+
+    /// The current state, to start another run from (`initial_state`).
+    pub fn saved_state(&self) -> SavedState {
+        let l = self.fluid.layout();
+        let inside =
+            if self.obstacles.inside.is_empty() { vec![false; l.nx() * l.ny()] } else { self.obstacles.inside.clone() };
+        SavedState::of(&self.fluid, self.units.dx, self.units.dt, self.derived.tau, inside)
     }
 
     /// The discs that left through an open side so far (empty without particles).
@@ -263,10 +384,10 @@ impl<T: Real> Simulation<T> {
         for o in observers.iter_mut() {
             o.observe(self);
         }
-        while self.fluid.steps() < total {
+        while self.fluid.steps() < total && !self.steady_reached() {
             self.step()?;
             let n = self.fluid.steps();
-            if n.is_multiple_of(every) || n == total {
+            if n.is_multiple_of(every) || n == total || self.steady_reached() {
                 for o in observers.iter_mut() {
                     o.observe(self);
                 }

@@ -30,6 +30,8 @@ fn couette_scene(n: usize, coupling: CouplingSpec, collision: CollisionSpec) -> 
         body_force_profile: None,
         initial_velocity: [0.0, 0.0],
         initial_field: None,
+        initial_state: None,
+        steady: None,
         boundaries: BoundariesSpec {
             west: BoundarySpec::Periodic,
             east: BoundarySpec::Periodic,
@@ -59,7 +61,14 @@ fn couette_scene(n: usize, coupling: CouplingSpec, collision: CollisionSpec) -> 
         gravity: [0.0, 0.0],
         velocity_scale: Some(u),
         length_scale: Some(D_CELLS * DX),
-        output: OutputSpec { every: DT, probes: vec![], vtk: false, vtk_every: None, vtk_format: Default::default() },
+        output: OutputSpec {
+            every: DT,
+            probes: vec![],
+            vtk: false,
+            vtk_every: None,
+            vtk_format: Default::default(),
+            state: false,
+        },
     }
 }
 

@@ -228,6 +228,8 @@ fn scene(
             .then(|| TimeProfile::Table { points: vec![[0.0, 0.0], [steps * dt, 1.0]] }),
         initial_velocity: u(initial_velocity),
         initial_field: None,
+        initial_state: None,
+        steady: None,
         boundaries: BoundariesSpec { west: side(west), east: side(east), south: side(south), north: side(north) },
         obstacles,
         particles,
@@ -242,6 +244,7 @@ fn scene(
             vtk,
             vtk_every: vtk_every.map(|e| e * dt),
             vtk_format: if ascii { VtkFormat::Ascii } else { VtkFormat::Binary },
+            state: false,
         },
     }
 }

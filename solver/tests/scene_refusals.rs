@@ -142,12 +142,54 @@ fn an_estimated_wall_time_beyond_the_limit_is_refused_and_above_an_hour_warned()
 
 #[test]
 fn circle_treatments_the_scene_runner_cannot_assemble_are_refused_by_check() {
+    // Interpolated and PSM obstacles run in a fluid-only scene, not beside moving discs.
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/channel-with-cylinder.json");
     let mut v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    v["obstacles"][0]["treatment"] = json!("interpolated_linear");
-    let e = error_of(&v.to_string());
+    v["obstacles"][0]["treatment"] = json!("psm");
+    Scene::from_json(&v.to_string()).unwrap().check(&Limits::default()).expect("a PSM obstacle alone is assembled");
+    let mut s: Value = serde_json::from_str(&settling_with(|_| {})).unwrap();
+    s["obstacles"] =
+        json!([{ "shape": "circle", "center": [0.001, 0.001], "radius": 0.0005, "treatment": "interpolated_linear" }]);
+    let e = error_of(&s.to_string());
     assert_eq!(e.field, "obstacles[0].treatment");
     assert!(e.message.contains("staircase"), "{e}");
+}
+
+#[test]
+fn bad_steady_and_initial_state_values_are_refused_naming_the_field() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/channel-with-cylinder.json");
+    let base: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let with = |f: &dyn Fn(&mut Value)| {
+        let mut v = base.clone();
+        v["steady"] = json!({ "tol": 1e-6 });
+        f(&mut v);
+        v.to_string()
+    };
+    for (edit, field) in [
+        (&(|v: &mut Value| v["steady"]["tol"] = json!(-1.0)) as &dyn Fn(&mut Value), "steady.tol"),
+        (&|v: &mut Value| v["steady"]["fraction"] = json!(0.0), "steady.fraction"),
+        (&|v: &mut Value| v["steady"]["fraction"] = json!(1.5), "steady.fraction"),
+        (&|v: &mut Value| v["steady"]["filter_width"] = json!(0.0), "steady.filter_width"),
+        (&|v: &mut Value| v["steady"]["gain"] = json!(-2.0), "steady.gain"),
+        (&|v: &mut Value| v["steady"]["apply_every"] = json!(0), "steady.apply_every"),
+        (&|v: &mut Value| v["steady"]["min_time"] = json!(1e9), "steady.min_time"),
+        (&|v: &mut Value| v["steady"]["check_every"] = json!(0.0), "steady.check_every"),
+        (&|v: &mut Value| v["obstacles"] = json!([]), "steady.tol"),
+        (&|v: &mut Value| v["initial_state"] = json!({ "from_run": " " }), "initial_state.from_run"),
+        (
+            &|v: &mut Value| {
+                v["initial_state"] = json!({ "from_run": "runs/coarse" });
+                v["initial_velocity"] = json!([0.1, 0.0]);
+            },
+            "initial_state",
+        ),
+        (&|v: &mut Value| v["initial_field"] = json!({ "type": "poiseuille" }), "initial_field"),
+    ] {
+        let e = error_of(&with(edit));
+        assert_eq!(e.field, field, "{e}");
+    }
+    let ok = with(&|v: &mut Value| v["steady"]["damping"] = json!(false));
+    Scene::from_json(&ok).unwrap().check(&Limits::default()).expect("a stop rule without damping is a scene");
 }
 
 #[test]

@@ -28,7 +28,8 @@ fn the_cylinder_scene_states_the_benchmark_reynolds_number_and_a_wall_time() {
     let out = String::from_utf8_lossy(&o.stdout);
     // Schäfer & Turek (1996) 2D-1: Re = Ū D / ν = 0.2 · 0.1 / 1e-3 = 20 (Ū = ⅔ of the 0.3 m/s peak).
     assert!(out.contains("Re = 20.0000"), "{out}");
-    assert!(out.contains("τ = 0.530000") && out.contains("10000 fluid steps"), "{out}");
+    // cylinder-2d1's N = 10 run: τ = 0.55, at most 40 s of Δt = 1/600 s (it stops when steady).
+    assert!(out.contains("τ = 0.550000") && out.contains("24000 fluid steps"), "{out}");
     // The committed default bench has TRT f64 at 2 threads, so an estimate must be made from it.
     assert!(out.contains("MLUPS (lbdem bench at "), "{out}");
 }

@@ -123,3 +123,24 @@ fn quick_2d2_sheds_at_the_featflow_strouhal_number() {
     assert!(result.checks.iter().any(|c| c.name.starts_with("St (lift zero crossings) against FeatFlow") && c.passed));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn the_example_channel_scene_is_cylinder_2d1_at_ten_cells_per_diameter() {
+    // `scenes/channel-with-cylinder.json` run as `lbdem run` runs it, against the case's run of
+    // the same configuration (BFL quadratic, TRT, N = 10, from rest to steady).
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/channel-with-cylinder.json");
+    let scene = solver::scene::Scene::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let checked = scene.check(&solver::scene::Limits::default()).unwrap();
+    let mut sim = solver::simulation::Simulation::<f64>::from_scene(&checked).unwrap();
+    sim.run(&mut [], 1000, |_, _| {}).unwrap();
+    let spec = RunSpec::new(10, Treatment::BflQuadratic, Operator::Trt, Precision::F64);
+    let stop = Stop::Steady { tol: 1e-6, min_time: 4.0, max_time: 40.0, damping: true };
+    let case = run(&ST_2D1, spec, stop, &[], None, &|_| {}).expect("N=10 runs");
+    assert!(sim.steady_reached(), "the scene's stop rule ends the run");
+    assert_eq!(sim.fluid.steps(), case.record.steps);
+    // The same flow: the force is bit-identical; C_D differs only in how Ū is rounded.
+    let f = sim.obstacle_loads()[0].force;
+    assert_eq!(case.record.scale.coefficient(f[0]), case.record.cd);
+    let cd = sim.obstacle_coefficient(0).unwrap()[0];
+    assert!(((cd - case.record.cd) / case.record.cd).abs() < 1e-12, "{cd} vs {}", case.record.cd);
+}

@@ -62,6 +62,21 @@ impl SurfaceLinks {
         }
         [fx, fy]
     }
+
+    /// As [`SurfaceLinks::force`] (the same sum), with the torque Σ r × F of the links about
+    /// a point, `arms[k]` the wall point of link k minus that point (lattice units).
+    pub fn force_and_torque<T: Real>(&self, source: &[T], arms: &[[f64; 2]]) -> ([f64; 2], f64) {
+        let (mut fx, mut fy, mut tz) = (0.0, 0.0, 0.0);
+        for k in 0..self.dir.len() {
+            let e = E[self.dir[k] as usize];
+            let m = source[self.incoming[k]].to_f64() + source[self.filled[k]].to_f64();
+            let (lx, ly) = (-(e[0] as f64) * m, -(e[1] as f64) * m);
+            fx -= e[0] as f64 * m;
+            fy -= e[1] as f64 * m;
+            tz += arms[k][0] * ly - arms[k][1] * lx;
+        }
+        ([fx, fy], tz)
+    }
 }
 
 #[cfg(test)]

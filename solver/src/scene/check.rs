@@ -154,6 +154,43 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
         f.check([&b.west, &b.east, &b.south, &b.north].iter().all(|x| periodic(x)))?;
         u_max = f.max_speed(s.lattice.nodes);
         mach_field = "initial_field".into();
+        if *f == crate::initial_field::InitialField::Poiseuille {
+            let g = s.body_force.map(|g| g[0]).unwrap_or(0.0);
+            if g == 0.0 || s.body_force.is_some_and(|g| g[1] != 0.0) {
+                return Err(SceneError::new(
+                    "initial_field",
+                    "the Poiseuille profile is that of an x body force: give `body_force` [g, 0] with g ≠ 0",
+                ));
+            }
+            if !(matches!(b.south, BoundarySpec::Wall) && matches!(b.north, BoundarySpec::Wall)) {
+                return Err(SceneError::new(
+                    "initial_field",
+                    "the Poiseuille profile needs walls on the south and north sides",
+                ));
+            }
+            // Peak g H² / (8ν) in lattice units, back to m/s for the Mach check below.
+            let nu = viscosity_from_tau(tau);
+            let h = ny as f64;
+            u_max = units.velocity_to_si(units.acceleration_to_lattice(g).abs() * h * h / (8.0 * nu));
+        }
+    }
+    if let Some(st) = &s.initial_state {
+        st.check()?;
+        if s.initial_field.is_some() || s.initial_velocity != [0.0, 0.0] {
+            return Err(SceneError::new(
+                "initial_state",
+                "give one of `initial_state`, `initial_field` and `initial_velocity`",
+            ));
+        }
+    }
+    if let Some(st) = &s.steady {
+        st.check(s.duration, s.obstacles.len())?;
+        if !s.particles.is_empty() {
+            return Err(SceneError::new(
+                "steady",
+                "is not available beside `particles` (moving discs have no steady state to damp towards)",
+            ));
+        }
     }
     for (name, side) in sides {
         let field = format!("boundaries.{name}");
@@ -262,11 +299,11 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
             ObstacleSpec::Circle { center, radius, treatment } => {
                 finite2(&format!("{f}.center"), *center)?;
                 positive(&format!("{f}.radius"), *radius)?;
-                if *treatment != WallTreatment::Staircase {
-                    // Simulation::from_scene assembles only staircase circles.
+                if *treatment != WallTreatment::Staircase && !s.particles.is_empty() {
+                    // The particle coupling steps the fluid itself, with halfway obstacle walls.
                     return Err(SceneError::new(
                         format!("{f}.treatment"),
-                        format!("{treatment:?} is not assembled for scene runs; use \"staircase\""),
+                        format!("{treatment:?} obstacles are not assembled beside `particles`; use \"staircase\""),
                     ));
                 }
                 if !inside(*center) {

@@ -41,9 +41,12 @@ pub(super) fn estimate(s: &Scene) -> Memory {
         Precision::F64 => (8, size_of::<Link<f64>>()),
     };
     let nodes = (nx * ny) as f64;
-    let populations = 2.0 * Layout::new(nx, ny).len() as f64 * value as f64;
+    // Two population buffers, and the steady-state filter's copy when it damps.
+    let copies = 2.0 + s.steady.as_ref().is_some_and(|d| d.damping) as u8 as f64;
+    let populations = copies * Layout::new(nx, ny).len() as f64 * value as f64;
     let has_obstacles = !s.obstacles.is_empty();
-    let masks = if has_obstacles { nodes * (1.0 + (!s.particles.is_empty()) as u8 as f64) } else { 0.0 };
+    // The fluid's solid mask, the nodes inside any obstacle (probes), and the coupling's copy.
+    let masks = if has_obstacles { nodes * (2.0 + (!s.particles.is_empty()) as u8 as f64) } else { 0.0 };
     // Obstacle nodes: the shapes' areas in cells (clipped to the domain), and the nodes on
     // their surfaces, each with about three links into the fluid (a straight wall has exactly
     // three per node; a staircase circle a few more at its corners).

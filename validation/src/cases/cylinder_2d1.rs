@@ -12,12 +12,18 @@
 use super::cylinder_setup::{
     run, thin, Benchmark, Operator, Precision, Profile, RunOutput, RunSpec, Stop, Treatment, DIAMETER, HEIGHT, ST_2D1,
 };
-use super::support::{fit_order, relative_l2};
+use super::support::{fit_order, relative_l2, save_scene, save_state};
 use super::{Case, CaseError, Fidelity, RunContext, Throughput};
 use crate::fem::{load_schaefer_turek, reference_dir, Coordinate, SCHAEFER_TUREK_FILE};
 use crate::report::LineChart;
 use crate::results::{CaseResult, Check, Series};
 use std::collections::BTreeMap;
+
+mod charts;
+mod fem_lines;
+use charts::{draw_charts, profile_series, ErrorLine};
+use fem_lines::default_lines;
+pub use fem_lines::{fem_profiles, FemLine};
 
 pub struct Cylinder2d1;
 
@@ -41,44 +47,6 @@ pub const MAX_TIME: f64 = 40.0;
 pub const MAX_TIME_SEQUENCED: f64 = 20.0;
 /// The FEM lines of `reference-data/fem/schaefer_turek_2d1.py`.
 pub const FEM_LINES: [&str; 5] = ["x=0.15", "x=0.25", "x=0.3", "x=0.5", "x=1.0"];
-
-/// One FEM profile line: u(y) on x = const (m, m/s).
-#[derive(Clone, Debug)]
-pub struct FemLine {
-    pub x: f64,
-    pub y: Vec<f64>,
-    pub u: Vec<f64>,
-}
-
-/// The FEM profiles u(y) on the lines of [`FEM_LINES`], from the offline Taylor–Hood reference
-/// (`reference-data/fem/schaefer_turek_2d1.json`).
-pub fn fem_profiles() -> Result<Vec<FemLine>, String> {
-    let fem = load_schaefer_turek(&reference_dir()).map_err(|e| format!("reference missing: {e}"))?;
-    let mut out = Vec::new();
-    for name in FEM_LINES {
-        let p = fem.profiles.get(name).ok_or_else(|| format!("FEM reference has no profile {name}"))?;
-        let (Coordinate::Fixed(x), Coordinate::Samples(y)) = (&p.x, &p.y) else {
-            return Err(format!("FEM profile {name} is not a vertical line"));
-        };
-        out.push(FemLine { x: *x, y: y.clone(), u: p.u.clone() });
-    }
-    Ok(out)
-}
-
-/// The profile lines to sample when the FEM file is missing: the same lines, 81 points each,
-/// outside the cylinder.
-fn default_lines() -> Vec<(f64, Vec<f64>)> {
-    [0.15, 0.25, 0.3, 0.5, 1.0]
-        .iter()
-        .map(|&x| {
-            let ys = (0..81)
-                .map(|k| HEIGHT * k as f64 / 80.0)
-                .filter(|&y| ((x - 0.2f64).powi(2) + (y - 0.2f64).powi(2)).sqrt() >= 0.5 * DIAMETER - 1e-12)
-                .collect();
-            (x, ys)
-        })
-        .collect()
-}
 
 /// The interpolated bounce-back that the full run takes to N = 80 (one steady N = 80 run costs
 /// about half an hour here): the quadratic variant, the more accurate at every coarser N.
@@ -163,11 +131,17 @@ fn run_all(
                     && o.record.operator == spec.operator
                     && o.record.precision == spec.precision
             })
-            .and_then(|o| o.snapshot.as_ref());
+            .and_then(|o| o.snapshot.as_ref().map(|s| (o, s)));
+        // The finer run's scene names the coarser run's folder, which holds its final state.
+        if let Some((o, s)) = coarse {
+            save_state(&ctx.case_dir, &o.scene.name, s)?;
+        }
+        let coarse = coarse.map(|(_, s)| s);
         done += cost(spec);
         match run(bench, *spec, stop_for(spec, twin, coarse.is_some()), lines, coarse, &progress) {
             Ok(out) => {
                 tp.add(out.record.scale.nodes(), out.record.steps, out.step_seconds);
+                save_scene(&ctx.case_dir, &out.scene)?;
                 outs.push(out);
             }
             // A diverged variant is a result; a missing checked run fails its checks below.
@@ -406,67 +380,4 @@ impl Case for Cylinder2d1 {
         result.finalize();
         Ok(result)
     }
-}
-
-/// The C_D error of one treatment against N, and its fitted order.
-struct ErrorLine {
-    treatment: Treatment,
-    points: Vec<(f64, f64)>,
-    order: f64,
-}
-
-fn profile_series(p: &Profile) -> Series {
-    let mut s = Series::new("y (m)", "u (m/s)");
-    for (y, u) in p.y.iter().zip(&p.u) {
-        s.push(*y, *u);
-    }
-    s
-}
-
-/// C_D and C_L against time, the C_D error against resolution and the profiles against the
-/// FEM, as PNGs in the case directory. A chart that fails to render is skipped (the result
-/// files carry the same data).
-fn draw_charts(ctx: &RunContext, series: &BTreeMap<String, Series>, errors: &[ErrorLine]) {
-    let dir = &ctx.case_dir;
-    if std::fs::create_dir_all(dir).is_err() {
-        return;
-    }
-    // Every CHECKED TRT run, each from its own start (the coarsest from rest, the others from
-    // the run at N/2), on a range around the accepted interval.
-    for (key, y_label, band, span) in
-        [("cd", "C_D", CD_INTERVAL, [5.4, 5.8]), ("cl", "C_L", CL_INTERVAL, [0.008, 0.013])]
-    {
-        let title = format!("2D-1: {y_label} against time, {} TRT", CHECKED.name());
-        let mut chart = LineChart::new(title, "t (s) since the run's start", y_label)
-            .band(band[0], band[1], "accepted interval")
-            .y_range(span[0], span[1]);
-        let mut any = false;
-        let prefix = format!("{key}_{}_", CHECKED.name());
-        for (name, s) in series.iter().filter(|(k, _)| k.starts_with(&format!("{prefix}N"))) {
-            chart = chart.line(name.trim_start_matches(&prefix).to_string(), &s.x, &s.y);
-            any = true;
-        }
-        if any {
-            let _ = chart.render_png(&dir.join(format!("{key}_time.png")));
-        }
-    }
-    let mut chart =
-        LineChart::new("2D-1: C_D error against resolution", "cells per diameter N", "|C_D − C_D,ref| / C_D,ref")
-            .log_log();
-    for line in errors {
-        let x: Vec<f64> = line.points.iter().map(|p| p.0).collect();
-        let y: Vec<f64> = line.points.iter().map(|p| p.1).collect();
-        chart = chart.lines_points(format!("{} (slope {:.2})", line.treatment.name(), -line.order), &x, &y);
-    }
-    let _ = chart.render_png(&dir.join("cd_error.png"));
-    let mut chart = LineChart::new("2D-1: u(y) on the FEM lines", "y (m)", "u (m/s)");
-    for name in FEM_LINES {
-        if let Some(s) = series.get(&format!("u_profile_{name}")) {
-            chart = chart.line(format!("LBM {name}"), &s.x, &s.y);
-        }
-        if let Some(s) = series.get(&format!("u_fem_{name}")) {
-            chart = chart.points(format!("FEM {name}"), &s.x, &s.y);
-        }
-    }
-    let _ = chart.render_png(&dir.join("u_profiles.png"));
 }

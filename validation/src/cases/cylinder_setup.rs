@@ -21,18 +21,9 @@
 //! exact area fraction of the disc in each cell and zero solid velocity, force by the PSM sum.
 
 use serde::Serialize;
-use solver::coupling::{FixedDiscs, PsmParams};
-use solver::fluid::curved::{bouzidi_links, cut_links, Interpolation};
-use solver::fluid::momentum_exchange::SurfaceLinks;
-use solver::fluid::obstacle::solid_mask;
-use solver::fluid::probe;
-use solver::fluid::{
-    Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
-};
-use solver::lattice::{equilibrium, CS2, Q};
-use solver::Real;
-use std::f64::consts::PI;
-use std::time::Instant;
+use solver::grid_sequencing::SavedState;
+use solver::lattice::CS2;
+use solver::scene::{CollisionSpec, Scene, WallTreatment};
 
 /// Channel length (m).
 pub const LENGTH: f64 = 2.2;
@@ -50,12 +41,16 @@ pub const BACK: [f64; 2] = [0.25, 0.2];
 /// TRT magic parameter: 3/16 puts halfway walls exactly halfway for Poiseuille flow.
 pub const MAGIC: f64 = 3.0 / 16.0;
 
-mod sfd;
+mod measure;
+mod scene;
 mod signals;
-mod snapshot;
-pub use sfd::*;
+pub use measure::*;
+pub use scene::*;
 pub use signals::*;
-pub use snapshot::*;
+pub use solver::steady::tail_spread;
+
+/// The final state of a run, for starting a finer one (grid sequencing).
+pub type Snapshot = SavedState;
 
 /// One of the benchmark's flow cases.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -166,10 +161,6 @@ impl Scale {
     pub fn nodes(&self) -> usize {
         self.nx * self.ny
     }
-
-    pub fn shape(&self) -> Shape {
-        Shape::Circle { center: self.centre, radius: self.radius }
-    }
 }
 
 /// How the cylinder's wall is represented.
@@ -206,6 +197,16 @@ impl Treatment {
     pub fn interpolated(self) -> bool {
         matches!(self, Treatment::BflLinear | Treatment::BflQuadratic)
     }
+
+    /// The scene's wall treatment.
+    pub fn wall(self) -> WallTreatment {
+        match self {
+            Treatment::Staircase => WallTreatment::Staircase,
+            Treatment::BflLinear => WallTreatment::InterpolatedLinear,
+            Treatment::BflQuadratic => WallTreatment::InterpolatedQuadratic,
+            Treatment::Psm => WallTreatment::Psm,
+        }
+    }
 }
 
 /// Collision operator of a run.
@@ -229,13 +230,14 @@ impl Operator {
         }
     }
 
-    fn build<T: Real>(self, tau: f64) -> CollisionOperator<T> {
+    /// The scene's collision section; MRT with Lallemand & Luo's (2000) stable rates for the
+    /// non-hydrodynamic moments.
+    pub fn collision(self) -> CollisionSpec {
         match self {
-            Operator::Bgk => CollisionOperator::Bgk(Bgk::new(tau)),
-            Operator::Trt => CollisionOperator::Trt(Trt::new(tau, MAGIC)),
-            // Lallemand & Luo's (2000) stable rates for the non-hydrodynamic moments.
-            Operator::Mrt => CollisionOperator::Mrt(Mrt::new(tau, 1.64, 1.54, Mrt::<f64>::s_q_from_magic(tau, MAGIC))),
-            Operator::Kbc => CollisionOperator::Kbc(Kbc::new(tau)),
+            Operator::Bgk => CollisionSpec::Bgk,
+            Operator::Trt => CollisionSpec::Trt { magic: MAGIC },
+            Operator::Mrt => CollisionSpec::Mrt { s_e: 1.64, s_eps: 1.54, s_q: None, magic: MAGIC },
+            Operator::Kbc => CollisionSpec::Kbc,
         }
     }
 }
@@ -275,6 +277,11 @@ impl RunSpec {
     pub fn label(&self) -> String {
         format!("{} {} {} N={}", self.treatment.name(), self.operator.name(), self.precision.name(), self.n)
     }
+
+    /// "bfl-linear-trt-f64-n20": the name of the run's scene and result folder.
+    pub fn name(&self) -> String {
+        format!("{}-{}-{}-n{}", self.treatment.name(), self.operator.name(), self.precision.name(), self.n)
+    }
 }
 
 /// When a run stops.
@@ -282,7 +289,7 @@ impl RunSpec {
 pub enum Stop {
     /// When the relative spread (max − min)/|mean| of C_D over the last 10 % of the run falls
     /// below `tol`, not before `min_time` and at the latest at `max_time` (s).
-    /// With `damping`, selective frequency damping ([`Sfd`]) speeds up the approach.
+    /// With `damping`, selective frequency damping (the scene's `steady`) speeds up the approach.
     Steady { tol: f64, min_time: f64, max_time: f64, damping: bool },
     /// After a fixed physical time (s), with or without selective frequency damping.
     Time { time: f64, damping: bool },
@@ -341,243 +348,6 @@ pub struct RunOutput {
     pub step_seconds: f64,
     /// The final state, to start a finer run from.
     pub snapshot: Option<Snapshot>,
-}
-
-/// The relative spread (max − min)/|mean| of the last `fraction` of `v`.
-pub fn tail_spread(v: &[f64], fraction: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let start = ((1.0 - fraction) * v.len() as f64).floor() as usize;
-    let tail = &v[start.min(v.len() - 1)..];
-    let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
-    for &x in tail {
-        lo = lo.min(x);
-        hi = hi.max(x);
-        sum += x;
-    }
-    (hi - lo) / (sum / tail.len() as f64).abs()
-}
-
-/// The wall of one treatment, as the run loop sees it.
-enum Wall {
-    Links(SurfaceLinks),
-    Psm(FixedDiscs),
-}
-
-/// Runs one configuration. `lines` are the x positions (m) and y samples (m) of the velocity
-/// profiles to record at the end; `progress` receives the fraction of the time budget done.
-/// `initial`, when given, is the final state of a coarser run of the same configuration: the
-/// run starts from it (grid sequencing) at full inflow instead of from rest with the ramp.
-pub fn run(
-    bench: &Benchmark,
-    spec: RunSpec,
-    stop: Stop,
-    lines: &[(f64, Vec<f64>)],
-    initial: Option<&Snapshot>,
-    progress: &dyn Fn(f64),
-) -> Result<RunOutput, Divergence> {
-    match spec.precision {
-        Precision::F32 => run_typed::<f32>(bench, spec, stop, lines, initial, progress),
-        Precision::F64 => run_typed::<f64>(bench, spec, stop, lines, initial, progress),
-    }
-}
-
-/// The fluid and wall of a run, at rest.
-fn build<T: Real>(bench: &Benchmark, spec: &RunSpec) -> (Fluid<T>, Wall, Vec<bool>, usize, usize) {
-    let s = Scale::new(bench, spec.n);
-    let op = spec.operator.build::<T>(s.tau);
-    let sides = Sides {
-        west: SideCondition::Velocity { profile: VelocityProfile::Parabolic { peak: s.u_max } },
-        east: SideCondition::Pressure { density: 1.0 },
-        south: SideCondition::Wall,
-        north: SideCondition::Wall,
-    };
-    let shape = s.shape();
-    let mask = solid_mask(s.nx, s.ny, std::slice::from_ref(&shape));
-    match spec.treatment {
-        Treatment::Staircase | Treatment::BflLinear | Treatment::BflQuadratic => {
-            let cut = cut_links(s.nx, s.ny, &mask, std::slice::from_ref(&shape));
-            let (fluid, fallbacks) = if spec.treatment == Treatment::Staircase {
-                (Fluid::new(s.nx, s.ny, op, &sides, Some(mask.clone()), None), 0)
-            } else {
-                let scheme = if spec.treatment == Treatment::BflLinear {
-                    Interpolation::Linear
-                } else {
-                    Interpolation::Quadratic
-                };
-                let layout = solver::fluid::Layout::new(s.nx, s.ny);
-                let curved = bouzidi_links::<T>(&layout, &mask, &cut, scheme);
-                let fallbacks = curved.fallbacks();
-                (Fluid::with_links(s.nx, s.ny, op, &sides, Some(mask.clone()), None, curved.links), fallbacks)
-            };
-            let surface = SurfaceLinks::new(fluid.layout(), &cut);
-            let count = surface.len();
-            (fluid, Wall::Links(surface), mask, count, fallbacks)
-        }
-        Treatment::Psm => {
-            let fluid = Fluid::new(s.nx, s.ny, op, &sides, None, None);
-            // Noble–Torczynski weighting B(ε, τ) and the paper's solid collision SC1.
-            let psm = FixedDiscs::new(&[(s.centre, s.radius)], PsmParams::default(), fluid.layout(), [false, false]);
-            let count = psm.map().cells().len();
-            (fluid, Wall::Psm(psm), mask, count, 0)
-        }
-    }
-}
-
-/// The force on the cylinder of a fluid at rest after `steps` steps (lattice units): zero to
-/// round-off for every treatment (a test).
-pub fn force_at_rest(spec: RunSpec, steps: u64) -> Result<[f64; 2], Divergence> {
-    let (mut fluid, mut wall, _, _, _) = build::<f64>(&ST_2D1, &spec);
-    fluid.set_inflow_scale(0.0);
-    let mut f = [0.0; 2];
-    for _ in 0..steps {
-        f = step(&mut fluid, &mut wall, &mut None)?;
-    }
-    Ok(f)
-}
-
-fn step<T: Real>(fluid: &mut Fluid<T>, wall: &mut Wall, sfd: &mut Option<SfdState<T>>) -> Result<[f64; 2], Divergence> {
-    match wall {
-        Wall::Links(surface) => {
-            match sfd {
-                Some(d) => fluid.step_with(|_, dst, _, _| d.apply(dst))?,
-                None => fluid.step()?,
-            }
-            Ok(surface.force(fluid.last_source()))
-        }
-        Wall::Psm(psm) => {
-            fluid.step_with(|src, dst, layout, op| {
-                psm.collide(src, dst, layout, op, None);
-                if let Some(d) = sfd {
-                    d.apply(dst);
-                }
-            })?;
-            Ok(psm.loads()[0].force)
-        }
-    }
-}
-
-fn ramp(duration: f64, t: f64) -> f64 {
-    if t >= duration {
-        1.0
-    } else {
-        (0.5 * PI * t / duration).sin().powi(2)
-    }
-}
-
-fn run_typed<T: Real>(
-    bench: &Benchmark,
-    spec: RunSpec,
-    stop: Stop,
-    lines: &[(f64, Vec<f64>)],
-    initial: Option<&Snapshot>,
-    progress: &dyn Fn(f64),
-) -> Result<RunOutput, Divergence> {
-    let s = Scale::new(bench, spec.n);
-    let (mut fluid, mut wall, mask, wall_elements, fallbacks) = build::<T>(bench, &spec);
-    if let Some(snap) = initial {
-        fluid.initialise_populations(|x, y| snap.populations_for(&s, x, y));
-    }
-    let ramped = initial.is_none();
-    let ramp_time = bench.ramp;
-    let max_time = match stop {
-        Stop::Steady { max_time, .. } => max_time,
-        Stop::Time { time, .. } => time,
-    };
-    let max_steps = (max_time / s.dt).ceil() as u64;
-    let sfd_params = match stop {
-        Stop::Steady { damping: true, .. } | Stop::Time { damping: true, .. } => Some(Sfd::for_channel(&s)),
-        _ => None,
-    };
-    let mut sfd = sfd_params.map(|p| SfdState::new(p, fluid.populations()));
-    let check_every = ((0.05 / s.dt).round() as u64).max(1);
-    let progress_every = (max_steps / 200).max(1);
-    let (mut t, mut cd, mut cl) = (Vec::new(), Vec::new(), Vec::new());
-    let start = Instant::now();
-    let mut steps = 0u64;
-    while steps < max_steps {
-        fluid.set_inflow_scale(if ramped { ramp(ramp_time, (steps + 1) as f64 * s.dt) } else { 1.0 });
-        let f = step(&mut fluid, &mut wall, &mut sfd)?;
-        steps += 1;
-        t.push(steps as f64 * s.dt);
-        cd.push(s.coefficient(f[0]));
-        cl.push(s.coefficient(f[1]));
-        if steps.is_multiple_of(progress_every) {
-            progress(steps as f64 / max_steps as f64);
-        }
-        if let Stop::Steady { tol, min_time, .. } = stop {
-            if steps.is_multiple_of(check_every) && steps as f64 * s.dt >= min_time && tail_spread(&cd, 0.1) < tol {
-                break;
-            }
-        }
-    }
-    let step_seconds = start.elapsed().as_secs_f64();
-    let is_fluid = |x: usize, y: usize| !mask[y * s.nx + x];
-    let pressure = |p: [f64; 2]| probe::pressure(&fluid, s.lattice_point(p), is_fluid).unwrap_or(f64::NAN);
-    let vf = s.velocity_factor();
-    let dp = (pressure(FRONT) - pressure(BACK)) * vf * vf;
-    let la = recirculation_length(&fluid, &s, &mask);
-    let ring = cut_links(s.nx, s.ny, &mask, &[s.shape()]);
-    let rho_wall =
-        ring.iter().map(|c| fluid.density(c.receiver[0], c.receiver[1])).sum::<f64>() / ring.len().max(1) as f64;
-    let profiles = lines
-        .iter()
-        .map(|(x, ys)| {
-            let u = ys
-                .iter()
-                .map(|&y| {
-                    probe::velocity(&fluid, s.lattice_point([*x, y]), is_fluid).map(|u| u[0] * vf).unwrap_or(f64::NAN)
-                })
-                .collect();
-            Profile { x: *x, y: ys.clone(), u }
-        })
-        .collect();
-    let record = RunRecord {
-        treatment: spec.treatment,
-        operator: spec.operator,
-        precision: spec.precision,
-        scale: s,
-        steps,
-        physical_time: steps as f64 * s.dt,
-        wall_seconds: step_seconds,
-        mlups: s.nodes() as f64 * steps as f64 / step_seconds.max(1e-9) / 1e6,
-        cd: *cd.last().unwrap_or(&f64::NAN),
-        cl: *cl.last().unwrap_or(&f64::NAN),
-        dp,
-        la,
-        cd_spread_last_tenth: tail_spread(&cd, 0.1),
-        wall_elements,
-        fallbacks,
-        initialised_from: initial.map(|i| i.scale.n),
-        rho_wall,
-    };
-    let snapshot = Some(Snapshot::of(&fluid, s, mask));
-    Ok(RunOutput { record, t, cd, cl, profiles, node_updates: s.nodes() as f64 * steps as f64, step_seconds, snapshot })
-}
-
-/// Distance (m) from the rear point (0.25, 0.2) to where u(x, 0.2) turns from negative to
-/// positive, by linear interpolation between node columns (probes on the line y = 0.2).
-fn recirculation_length<T: Real>(fluid: &Fluid<T>, s: &Scale, mask: &[bool]) -> Option<f64> {
-    let is_fluid = |x: usize, y: usize| !mask[y * s.nx + x];
-    let y = CENTRE[1] / s.dx;
-    let rear = (CENTRE[0] + 0.5 * DIAMETER) / s.dx;
-    let mut prev: Option<(f64, f64)> = None;
-    for col in (rear.floor() as usize)..s.nx {
-        let x = col as f64 + 0.5;
-        if x <= rear {
-            continue;
-        }
-        let u = probe::velocity(fluid, [x, y], is_fluid)?[0];
-        match prev {
-            None if u >= 0.0 => return None,
-            Some((x0, u0)) if u0 < 0.0 && u >= 0.0 => {
-                let xr = x0 + (x - x0) * (-u0) / (u - u0);
-                return Some((xr - rear) * s.dx);
-            }
-            _ => {}
-        }
-        prev = Some((x, u));
-    }
-    None
+    /// The exact scene the run executed.
+    pub scene: Scene,
 }

@@ -117,6 +117,8 @@ pub fn dkt_scene_with(
         body_force_profile: None,
         initial_velocity: [0.0, 0.0],
         initial_field: None,
+        initial_state: None,
+        steady: None,
         boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
         obstacles: vec![],
         particles: centres
@@ -141,6 +143,7 @@ pub fn dkt_scene_with(
             vtk: false,
             vtk_every: None,
             vtk_format: Default::default(),
+            state: false,
         },
     }
 }

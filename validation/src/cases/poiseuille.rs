@@ -7,12 +7,15 @@
 //! round-off. Pressure-driven: density ρ_in/ρ_out at the ends by anti-bounce-back, compared at
 //! mid-length with the profile of the mean pressure gradient.
 
-use super::support::{fit_order, profile_ux, relative_l2, run_to_steady};
+use super::support::{fit_order, profile_ux, relative_l2, run_scene_to_steady, save_scene, simulation};
 use super::{Case, CaseError, Fidelity, RunContext, Throughput};
 use crate::results::{CaseResult, Check, Series};
-use solver::fluid::{Bgk, CollisionOperator, Fluid, Mrt, SideCondition, Sides, Trt};
 use solver::lattice::CS2;
+use solver::scene::{
+    BoundariesSpec, BoundarySpec, CollisionSpec, FluidSpec, InitialField, LatticeSpec, OutputSpec, Scene,
+};
 use std::collections::BTreeMap;
+use std::path::Path;
 
 pub struct Poiseuille;
 
@@ -25,13 +28,56 @@ const U_MAX: f64 = 0.05;
 
 /// "mrt" uses Lallemand & Luo's bulk rates s_e = 1.64, s_ε = 1.54; "mrt-shear" sets them to
 /// the shear rate 1/τ (s_q from Λ = 3/16 in both).
-fn operator(name: &str, tau: f64) -> CollisionOperator<f64> {
-    let s_q = Mrt::<f64>::s_q_from_magic(tau, 3.0 / 16.0);
+fn collision(name: &str, tau: f64) -> CollisionSpec {
+    let magic = 3.0 / 16.0;
     match name {
-        "bgk" => CollisionOperator::Bgk(Bgk::new(tau)),
-        "trt" => CollisionOperator::Trt(Trt::new(tau, 3.0 / 16.0)),
-        "mrt-shear" => CollisionOperator::Mrt(Mrt::new(tau, 1.0 / tau, 1.0 / tau, s_q)),
-        _ => CollisionOperator::Mrt(Mrt::new(tau, 1.64, 1.54, s_q)),
+        "bgk" => CollisionSpec::Bgk,
+        "trt" => CollisionSpec::Trt { magic },
+        "mrt-shear" => CollisionSpec::Mrt { s_e: 1.0 / tau, s_eps: 1.0 / tau, s_q: None, magic },
+        _ => CollisionSpec::Mrt { s_e: 1.64, s_eps: 1.54, s_q: None, magic },
+    }
+}
+
+/// A channel scene in lattice units (Δx = Δt = 1 m, s; ρ = 1 kg/m³), so that every value is
+/// the lattice one exactly: `nodes`, `sides` west/east, walls south and north.
+fn scene(
+    name: String,
+    nodes: [usize; 2],
+    collision: CollisionSpec,
+    tau: f64,
+    ends: [BoundarySpec; 2],
+    steps: u64,
+) -> Scene {
+    let [west, east] = ends;
+    Scene {
+        name,
+        lattice: LatticeSpec { nodes, dx: 1.0, dt: 1.0 },
+        duration: steps as f64,
+        fluid: FluidSpec { density: 1.0, viscosity: None, tau: Some(tau) },
+        collision,
+        precision: Default::default(),
+        body_force: None,
+        body_force_profile: None,
+        initial_velocity: [0.0, 0.0],
+        initial_field: None,
+        initial_state: None,
+        steady: None,
+        boundaries: BoundariesSpec { west, east, south: BoundarySpec::Wall, north: BoundarySpec::Wall },
+        obstacles: vec![],
+        particles: vec![],
+        dem: None,
+        coupling: Default::default(),
+        gravity: [0.0, 0.0],
+        velocity_scale: None,
+        length_scale: None,
+        output: OutputSpec {
+            every: 500.0,
+            probes: vec![],
+            vtk: false,
+            vtk_every: None,
+            vtk_format: Default::default(),
+            state: false,
+        },
     }
 }
 
@@ -46,8 +92,10 @@ struct Run {
 }
 
 /// Force-driven channel of width `h` nodes and peak velocity `u_max`, stepped until the
-/// profile changes by less than `tol` (relative L2) over 500 steps.
-fn force_driven(op: &str, tau: f64, h: usize, u_max: f64, tol: f64) -> Result<Run, CaseError> {
+/// profile changes by less than `tol` (relative L2) over 500 steps. It starts from the
+/// analytical profile (the scene's `poiseuille` initial field), so that only the wall layer
+/// has to develop.
+fn force_driven(case_dir: &Path, op: &str, tau: f64, h: usize, u_max: f64, tol: f64) -> Result<Run, CaseError> {
     let nu = CS2 * (tau - 0.5);
     let g = 8.0 * nu * u_max / (h * h) as f64;
     let exact: Vec<f64> = (0..h)
@@ -56,21 +104,27 @@ fn force_driven(op: &str, tau: f64, h: usize, u_max: f64, tol: f64) -> Result<Ru
             g * y * (h as f64 - y) / (2.0 * nu)
         })
         .collect();
-    let sides = Sides::channel(SideCondition::Wall, SideCondition::Wall);
-    let mut fluid = Fluid::<f64>::new(2, h, operator(op, tau), &sides, None, Some([g, 0.0]));
-    // Start from the analytical profile so that only the wall layer has to develop.
-    fluid.initialise(|_, y| (1.0, exact[y], 0.0));
     let decay = (h * h) as f64 / (std::f64::consts::PI.powi(2) * nu);
-    let (steps, change, seconds) =
-        run_to_steady(&mut fluid, |f| profile_ux(f, 0), 500, tol, (60.0 * decay) as u64 + 5000)?;
-    let profile = profile_ux(&fluid, 0);
+    let max_steps = (60.0 * decay) as u64 + 5000;
+    let name = format!("force-{op}-tau{tau}-h{h}-u{u_max}");
+    let ends = [BoundarySpec::Periodic, BoundarySpec::Periodic];
+    let mut scene = scene(name, [2, h], collision(op, tau), tau, ends, max_steps);
+    scene.body_force = Some([g, 0.0]);
+    scene.initial_field = Some(InitialField::Poiseuille);
+    let mut sim = simulation(&scene)?;
+    let (steps, change, seconds) = run_scene_to_steady(&mut sim, |s| profile_ux(&s.fluid, 0), 500, tol, max_steps)?;
+    // The saved scene runs exactly the steps this run took.
+    scene.duration = steps as f64;
+    save_scene(case_dir, &scene)?;
+    let profile = profile_ux(&sim.fluid, 0);
     Ok(Run { error: relative_l2(&profile, &exact), steps, change, seconds, nodes: 2 * h, profile, exact })
 }
 
-/// Pressure-driven channel of width `h`, length 2h, TRT Λ = 3/16, diffusive scaling of the
-/// velocity (u_max = 0.04 · 8/H) so that the O(Ma²) compressibility error falls as H⁻² too.
-/// The pressure is imposed on the halo nodes, so the pressure drop acts over L + 1 nodes.
-fn pressure_driven(h: usize) -> Result<Run, CaseError> {
+/// Pressure-driven channel of width `h`, length 2h, TRT Λ = 3/16, from rest, diffusive
+/// scaling of the velocity (u_max = 0.04 · 8/H) so that the O(Ma²) compressibility error falls
+/// as H⁻² too. The pressure is imposed on the halo nodes, so the pressure drop acts over
+/// L + 1 nodes.
+fn pressure_driven(case_dir: &Path, h: usize) -> Result<Run, CaseError> {
     let tau = 0.8;
     let nu = CS2 * (tau - 0.5);
     let l = 2 * h;
@@ -78,18 +132,17 @@ fn pressure_driven(h: usize) -> Result<Run, CaseError> {
     // Δρ from u_max = G H² / (8 ν), G = c_s² Δρ / (L + 1) (lattice ρ ≈ 1).
     let u_max = 0.04 * 8.0 / h as f64;
     let drho = 8.0 * nu * u_max * length / (CS2 * (h * h) as f64);
-    let sides = Sides {
-        west: SideCondition::Pressure { density: 1.0 + 0.5 * drho },
-        east: SideCondition::Pressure { density: 1.0 - 0.5 * drho },
-        south: SideCondition::Wall,
-        north: SideCondition::Wall,
-    };
-    let mut fluid = Fluid::<f64>::new(l, h, operator("trt", tau), &sides, None, None);
+    let ends =
+        [BoundarySpec::Pressure { density: 1.0 + 0.5 * drho }, BoundarySpec::Pressure { density: 1.0 - 0.5 * drho }];
     let decay = (h * h) as f64 / (std::f64::consts::PI.powi(2) * nu);
+    let max_steps = (400.0 * decay) as u64;
+    let mut scene = scene(format!("pressure-trt-h{h}"), [l, h], collision("trt", tau), tau, ends, max_steps);
+    let mut sim = simulation(&scene)?;
     let mid = l / 2;
     // Errors are ≥ 5e-5; a 1e-10 change per 500 steps leaves the remaining transient far below.
-    let (steps, change, seconds) =
-        run_to_steady(&mut fluid, |f| profile_ux(f, mid), 500, 1e-10, (400.0 * decay) as u64)?;
+    let (steps, change, seconds) = run_scene_to_steady(&mut sim, |s| profile_ux(&s.fluid, mid), 500, 1e-10, max_steps)?;
+    scene.duration = steps as f64;
+    save_scene(case_dir, &scene)?;
     // The incompressible profile of the mean gradient (ρ₀ = 1).
     let grad = CS2 * drho / length;
     let exact: Vec<f64> = (0..h)
@@ -98,7 +151,7 @@ fn pressure_driven(h: usize) -> Result<Run, CaseError> {
             grad * y * (h as f64 - y) / (2.0 * nu)
         })
         .collect();
-    let profile = profile_ux(&fluid, mid);
+    let profile = profile_ux(&sim.fluid, mid);
     Ok(Run { error: relative_l2(&profile, &exact), steps, change, seconds, nodes: l * h, profile, exact })
 }
 
@@ -126,7 +179,7 @@ impl Case for Poiseuille {
         for op in ["trt", "mrt-shear"] {
             for &h in &[widths[0], widths[1]] {
                 (ctx.progress)(0.0, &format!("{op} H={h}"));
-                let r = force_driven(op, TAU_EXACT, h, U_MAX, 1e-14)?;
+                let r = force_driven(&ctx.case_dir, op, TAU_EXACT, h, U_MAX, 1e-14)?;
                 tp.add(r.nodes, r.steps, r.seconds);
                 runs_cfg.push(serde_json::json!({"variant": "force", "operator": op, "tau": TAU_EXACT, "H": h, "error": r.error, "steps": r.steps, "final_change": r.change, "seconds": r.seconds}));
                 checks.push(Check::at_most(
@@ -144,7 +197,7 @@ impl Case for Poiseuille {
         let mut us = Vec::new();
         let mut mrt_errs = Vec::new();
         for u in [U_MAX, U_MAX / 2.0, U_MAX / 4.0] {
-            let r = force_driven("mrt", TAU_EXACT, h, u, 1e-14)?;
+            let r = force_driven(&ctx.case_dir, "mrt", TAU_EXACT, h, u, 1e-14)?;
             tp.add(r.nodes, r.steps, r.seconds);
             runs_cfg.push(serde_json::json!({"variant": "force", "operator": "mrt (s_e=1.64, s_eps=1.54)", "tau": TAU_EXACT, "H": h, "u_max": u, "error": r.error, "steps": r.steps, "final_change": r.change}));
             us.push(u);
@@ -172,7 +225,7 @@ impl Case for Poiseuille {
         for &h in &widths {
             (ctx.progress)(0.3, &format!("bgk H={h}"));
             // The errors are ≥ 1e-6, so a 1e-12 steady-state tolerance is ample.
-            let r = force_driven("bgk", TAU_BGK, h, U_MAX, 1e-12)?;
+            let r = force_driven(&ctx.case_dir, "bgk", TAU_BGK, h, U_MAX, 1e-12)?;
             tp.add(r.nodes, r.steps, r.seconds);
             runs_cfg.push(serde_json::json!({"variant": "force", "operator": "bgk", "tau": TAU_BGK, "H": h, "error": r.error, "steps": r.steps, "final_change": r.change, "seconds": r.seconds}));
             s_err.push(h as f64, r.error);
@@ -209,7 +262,7 @@ impl Case for Poiseuille {
         let mut s_perr = Series::new("channel width H (nodes)", "relative L2 error of u(y) at mid-length");
         for &h in &pwidths {
             (ctx.progress)(0.7, &format!("pressure-driven H={h}"));
-            let r = pressure_driven(h)?;
+            let r = pressure_driven(&ctx.case_dir, h)?;
             tp.add(r.nodes, r.steps, r.seconds);
             runs_cfg.push(serde_json::json!({"variant": "pressure", "operator": "trt", "tau": 0.8, "H": h, "L": 2 * h, "u_max": 0.04 * 8.0 / h as f64, "error": r.error, "steps": r.steps, "final_change": r.change, "seconds": r.seconds}));
             s_perr.push(h as f64, r.error);

@@ -148,6 +148,8 @@ impl BedSetup {
             body_force_profile: None,
             initial_velocity: [0.0, 0.0],
             initial_field: None,
+            initial_state: None,
+            steady: None,
             boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
             obstacles: Vec::new(),
             particles: self.particles(),
@@ -171,6 +173,7 @@ impl BedSetup {
                 vtk: false,
                 vtk_every: None,
                 vtk_format: Default::default(),
+                state: false,
             },
         }
     }

@@ -148,6 +148,8 @@ impl SettlingSetup {
             body_force_profile: None,
             initial_velocity: [0.0, 0.0],
             initial_field: None,
+            initial_state: None,
+            steady: None,
             boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
             obstacles: vec![],
             particles: vec![ParticleSpec {
@@ -169,6 +171,7 @@ impl SettlingSetup {
                 vtk: false,
                 vtk_every: None,
                 vtk_format: Default::default(),
+                state: false,
             },
         }
     }

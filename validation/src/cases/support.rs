@@ -84,6 +84,15 @@ pub fn save_scene(case_dir: &Path, scene: &Scene) -> Result<(), CaseError> {
     Ok(())
 }
 
+/// Writes the final state of run `name` to `<case dir>/runs/<name>/state.bin`, the folder a
+/// finer run's `initial_state.from_run` names (relative to `scenes/`).
+pub fn save_state(case_dir: &Path, name: &str, state: &solver::grid_sequencing::SavedState) -> Result<(), CaseError> {
+    let dir = case_dir.join("runs").join(name);
+    std::fs::create_dir_all(&dir)?;
+    crate::report::write_atomic(&dir.join(solver::grid_sequencing::STATE_FILE), &state.to_bytes())?;
+    Ok(())
+}
+
 /// As [`run_to_steady`] for a scene's simulation: steps in blocks of `block` until the relative
 /// L2 change of `field` over a block is below `tol` or `max_steps` are taken.
 pub fn run_scene_to_steady(

@@ -28,7 +28,7 @@ struct TimeSeries {
 }
 
 impl TimeSeries {
-    fn new(every: u64, total: u64, probes: Vec<[f64; 2]>, discs: usize) -> Self {
+    fn new(every: u64, total: u64, probes: Vec<[f64; 2]>, discs: usize, obstacles: ObstacleColumns) -> Self {
         let mut header = String::from("time_s,mass_lattice,max_speed_m_s");
         for k in 0..probes.len() {
             let _ = write!(header, ",probe{k}_density_kg_m3,probe{k}_ux_m_s,probe{k}_uy_m_s");
@@ -39,6 +39,7 @@ impl TimeSeries {
                 ",disc{k}_x_m,disc{k}_y_m,disc{k}_vx_m_s,disc{k}_vy_m_s,disc{k}_omega_rad_s,disc{k}_fx_hydro_n,disc{k}_fy_hydro_n"
             );
         }
+        obstacles.header(&mut header);
         Self { every: every.max(1), total, probes, header, rows: Vec::new() }
     }
 
@@ -56,7 +57,7 @@ impl TimeSeries {
 impl<T: Real> Observer<T> for TimeSeries {
     fn observe(&mut self, sim: &Simulation<T>) {
         let n = sim.fluid.steps();
-        if !(n.is_multiple_of(self.every) || n == self.total) {
+        if !(n.is_multiple_of(self.every) || n == self.total || sim.steady_reached()) {
             return;
         }
         let l = *sim.fluid.layout();
@@ -84,7 +85,43 @@ impl<T: Real> Observer<T> for TimeSeries {
                 );
             }
         }
+        obstacle_row(sim, &mut row);
         self.rows.push(row);
+    }
+}
+
+/// How many obstacles the series has columns for, and whether with coefficients.
+struct ObstacleColumns {
+    count: usize,
+    coefficients: bool,
+}
+
+impl ObstacleColumns {
+    fn header(&self, header: &mut String) {
+        for k in 0..self.count {
+            let _ = write!(header, ",obstacle{k}_fx_n_m,obstacle{k}_fy_n_m,obstacle{k}_torque_n");
+            if self.coefficients {
+                let _ = write!(header, ",obstacle{k}_cd,obstacle{k}_cl");
+            }
+        }
+    }
+}
+
+/// The hydrodynamic force (N/m) and torque (N·m/m) on every obstacle in the last step, with
+/// C_D, C_L when the scene states its scales.
+fn obstacle_row<T: Real>(sim: &Simulation<T>, row: &mut String) {
+    for (k, l) in sim.obstacle_loads().iter().enumerate() {
+        let u = &sim.units;
+        let _ = write!(
+            row,
+            ",{:.9e},{:.9e},{:.9e}",
+            u.force_to_si(l.force[0]),
+            u.force_to_si(l.force[1]),
+            u.torque_to_si(l.torque)
+        );
+        if let Some(c) = sim.obstacle_coefficient(k) {
+            let _ = write!(row, ",{:.9e},{:.9e}", c[0], c[1]);
+        }
     }
 }
 
@@ -121,7 +158,14 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
         Ok(c) => c,
         Err(o) => return o,
     };
-    let sim = match AnySimulation::from_scene(&checked) {
+    let state = match read_initial_state(scene_path, &checked) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {}: {e}", scene_path.display());
+            return Outcome::BadInput;
+        }
+    };
+    let sim = match AnySimulation::from_scene_with_state(&checked, state.as_ref()) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {}: {e}", scene_path.display());
@@ -156,6 +200,22 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
             Outcome::Failed
         }
     }
+}
+
+/// The saved state the scene's `initial_state.from_run` names (relative to the scene file's
+/// directory), read here because the solver does no I/O.
+fn read_initial_state(
+    scene_path: &Path,
+    checked: &solver::scene::CheckedScene,
+) -> Result<Option<solver::grid_sequencing::SavedState>, String> {
+    let Some(st) = &checked.scene().initial_state else { return Ok(None) };
+    let base = scene_path.parent().unwrap_or(Path::new("."));
+    let file = base.join(&st.from_run).join(solver::grid_sequencing::STATE_FILE);
+    let bytes = std::fs::read(&file)
+        .map_err(|e| format!("scene field `initial_state.from_run`: cannot read {}: {e}", file.display()))?;
+    solver::grid_sequencing::SavedState::from_bytes(&bytes)
+        .map(Some)
+        .map_err(|e| format!("scene field `initial_state.from_run`: {}: {e}", file.display()))
 }
 
 /// The injected fault of the CLI tests: a panic inside a rayon task at the first sample after
@@ -194,7 +254,9 @@ fn execute<T: Real>(mut sim: Simulation<T>, out: &Path, checked: &solver::scene:
     };
     let discs = sim.particles.as_ref().map(|p| p.dem().discs().len()).unwrap_or(0);
     let every = stride(output.every, dt);
-    let mut series = TimeSeries::new(every, total, output.probes.clone(), discs);
+    let columns =
+        ObstacleColumns { count: sim.obstacle_loads().len(), coefficients: sim.obstacle_coefficient(0).is_some() };
+    let mut series = TimeSeries::new(every, total, output.probes.clone(), discs, columns);
     let mut snapshots = output.vtk_every.map(|e| Snapshots::new(out, stride(e, dt), total, encoding, discs > 0));
     // Observers are called on the common stride and each keeps its own.
     let common = snapshots.as_ref().map(|_| gcd(every, stride(output.vtk_every.unwrap_or(0.0), dt))).unwrap_or(every);
@@ -228,6 +290,23 @@ fn execute<T: Real>(mut sim: Simulation<T>, out: &Path, checked: &solver::scene:
     if output.vtk && failure.is_none() {
         write_atomic(&out.join("fields.vti"), &fluid_document(&sim, encoding)).map_err(|e| e.to_string())?;
     }
+    if output.state && failure.is_none() {
+        let file = out.join(solver::grid_sequencing::STATE_FILE);
+        write_atomic(&file, &sim.saved_state().to_bytes()).map_err(|e| e.to_string())?;
+    }
+    let u = &sim.units;
+    let obstacles: Vec<serde_json::Value> = sim
+        .obstacle_loads()
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            serde_json::json!({
+                "force_n_m": [u.force_to_si(l.force[0]), u.force_to_si(l.force[1])],
+                "torque_n": u.torque_to_si(l.torque),
+                "coefficients": sim.obstacle_coefficient(k),
+            })
+        })
+        .collect();
     let summary = serde_json::json!({
         "status": status,
         "message": failure,
@@ -238,6 +317,9 @@ fn execute<T: Real>(mut sim: Simulation<T>, out: &Path, checked: &solver::scene:
         // What the buffers held at the end, beside the estimate in `derived.memory`.
         "memory_measured": sim.memory(),
         "simulated_seconds": sim.time(),
+        // The load on every obstacle in the last step ([C_D, C_L] with the scene's scales).
+        "obstacles": obstacles,
+        "steady_reached": sim.steady.as_ref().map(|_| sim.steady_reached()),
         "wall_seconds": seconds,
         "mlups": mlups,
         "diverged": diverged,

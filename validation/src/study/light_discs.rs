@@ -106,6 +106,8 @@ impl Setup {
             body_force_profile: None,
             initial_velocity: [0.0, 0.0],
             initial_field: None,
+            initial_state: None,
+            steady: None,
             boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
             obstacles: Vec::new(),
             particles: vec![ParticleSpec {
@@ -136,6 +138,7 @@ impl Setup {
                 vtk: false,
                 vtk_every: None,
                 vtk_format: Default::default(),
+                state: false,
             },
         }
     }

@@ -109,6 +109,8 @@ fn scene(
         body_force_profile: None,
         initial_velocity: [0.0, 0.0],
         initial_field: None,
+        initial_state: None,
+        steady: None,
         boundaries: BoundariesSpec { west: wall(), east: wall(), south: wall(), north: wall() },
         obstacles: Vec::new(),
         particles: vec![particle],
@@ -132,6 +134,7 @@ fn scene(
             vtk: false,
             vtk_every: None,
             vtk_format: Default::default(),
+            state: false,
         },
     }
 }

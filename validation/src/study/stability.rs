@@ -24,6 +24,7 @@ use crate::cases::cylinder_setup::{
 use crate::cases::Fidelity;
 use crate::report::{self, format_value, HeatCell, HeatMap};
 use serde::Serialize;
+use solver::simulation::SimulationError;
 use std::path::Path;
 
 /// The operators of the shear-layer maps: the scene operators (BGK, TRT and MRT with their
@@ -205,13 +206,16 @@ pub fn cylinder_cell(op: &str, n: usize, t: f64, u: f64, times: f64) -> Outcome 
                 detail: if finite { String::new() } else { "non-finite force".into() },
             }
         }
-        Err(d) => Outcome {
-            status: "diverged",
-            step: Some(d.step),
+        Err(e) => Outcome {
+            status: if matches!(e, SimulationError::Diverged(_)) { "diverged" } else { "refused" },
+            step: match &e {
+                SimulationError::Diverged(d) => Some(d.step),
+                _ => None,
+            },
             steps,
             energy_ratio: f64::NAN,
             max_energy_ratio: f64::NAN,
-            detail: d.to_string(),
+            detail: e.to_string(),
         },
     }
 }
