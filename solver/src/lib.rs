@@ -4,6 +4,7 @@
 //! Inside the kernels everything is in lattice units (Δx = Δt = 1); [`units`] converts. The
 //! DEM works in SI units per unit depth (see [`particles`]).
 
+pub mod checkpoint;
 pub mod coupling;
 pub mod fluid;
 pub mod initial_field;

@@ -296,6 +296,11 @@ pub struct OutputSpec {
     /// Encoding of the VTK files.
     #[serde(default)]
     pub vtk_format: VtkFormat,
+    /// Interval (s of simulated time, rounded to a whole number of fluid steps, at least one)
+    /// between checkpoints `lbdem run` writes (one file, replaced each time), from which
+    /// `lbdem run --resume` continues; none when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_every: Option<f64>,
 }
 
 /// How VTK files are written.

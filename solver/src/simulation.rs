@@ -229,6 +229,39 @@ impl<T: Real> Simulation<T> {
         }
     }
 
+    /// Everything that evolves, for a checkpoint (see [`crate::checkpoint`]).
+    pub fn export_state(&self) -> crate::checkpoint::SimulationState {
+        crate::checkpoint::SimulationState {
+            fluid: self.fluid.export_state(),
+            particles: self.particles.as_ref().map(|p| p.export_state()),
+            steady: None,
+        }
+    }
+
+    /// Continues from a state exported by a simulation of the same scene: the next
+    /// [`step`](Self::step) is the one the exporting run would have taken.
+    pub fn import_state(
+        &mut self,
+        s: &crate::checkpoint::SimulationState,
+    ) -> Result<(), crate::checkpoint::StateError> {
+        use crate::checkpoint::StateError;
+        let l = *self.fluid.layout();
+        match (&mut self.particles, &s.particles) {
+            (Some(p), Some(state)) => p.import_state(state, [l.nx(), l.ny()])?,
+            (None, None) => {}
+            _ => {
+                return Err(StateError {
+                    part: "particles".into(),
+                    message: "present in only one of the checkpoint and the scene".into(),
+                })
+            }
+        }
+        if s.steady.is_some() {
+            return Err(StateError { part: "steady".into(), message: "this run has no steady-state filter".into() });
+        }
+        self.fluid.import_state(&s.fluid)
+    }
+
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.fluid.steps() as f64 * self.units.dt
@@ -255,15 +288,30 @@ impl<T: Real> Simulation<T> {
         &mut self,
         observers: &mut [&mut dyn Observer<T>],
         every: u64,
-        mut progress: impl FnMut(u64, u64),
+        progress: impl FnMut(u64, u64),
     ) -> Result<(), SimulationError> {
-        let total = self.derived.steps;
-        let every = every.max(1);
-        let tick = (total / 100).max(1);
         for o in observers.iter_mut() {
             o.observe(self);
         }
-        while self.fluid.steps() < total {
+        let total = self.derived.steps;
+        self.run_until(observers, every, total, progress)
+    }
+
+    /// As [`run`](Self::run) from the current step up to step `until` (at most the scene's
+    /// last), without the call at the start: a run cut into pieces (checkpoints, a resumed
+    /// run) calls the observers at the same steps as one uninterrupted run.
+    pub fn run_until(
+        &mut self,
+        observers: &mut [&mut dyn Observer<T>],
+        every: u64,
+        until: u64,
+        mut progress: impl FnMut(u64, u64),
+    ) -> Result<(), SimulationError> {
+        let total = self.derived.steps;
+        let until = until.min(total);
+        let every = every.max(1);
+        let tick = (total / 100).max(1);
+        while self.fluid.steps() < until {
             self.step()?;
             let n = self.fluid.steps();
             if n.is_multiple_of(every) || n == total {

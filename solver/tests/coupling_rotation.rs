@@ -59,7 +59,14 @@ fn couette_scene(n: usize, coupling: CouplingSpec, collision: CollisionSpec) -> 
         gravity: [0.0, 0.0],
         velocity_scale: Some(u),
         length_scale: Some(D_CELLS * DX),
-        output: OutputSpec { every: DT, probes: vec![], vtk: false, vtk_every: None, vtk_format: Default::default() },
+        output: OutputSpec {
+            every: DT,
+            probes: vec![],
+            vtk: false,
+            vtk_every: None,
+            vtk_format: Default::default(),
+            checkpoint_every: None,
+        },
     }
 }
 

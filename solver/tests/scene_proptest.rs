@@ -242,6 +242,7 @@ fn scene(
             vtk,
             vtk_every: vtk_every.map(|e| e * dt),
             vtk_format: if ascii { VtkFormat::Ascii } else { VtkFormat::Binary },
+            checkpoint_every: None,
         },
     }
 }

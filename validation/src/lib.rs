@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod cases;
+pub mod checkpoint;
 pub mod commands;
 pub mod fem;
 pub mod provenance;

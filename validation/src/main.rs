@@ -44,10 +44,15 @@ enum Command {
     Check { scene: PathBuf },
     /// Run a scene file.
     Run {
-        scene: PathBuf,
+        /// The scene file (with --resume: optional, the run directory's scene.json by default).
+        #[arg(required_unless_present = "resume")]
+        scene: Option<PathBuf>,
         /// Output directory (default: runs/<scene name>).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         out: Option<PathBuf>,
+        /// Continue the run in RUN_DIR from its checkpoint (written every output.checkpoint_every).
+        #[arg(long, value_name = "RUN_DIR")]
+        resume: Option<PathBuf>,
     },
     /// Measure memory bandwidth and the fluid step's MLUPS; write performance.json, a chart and a report section.
     Bench {
@@ -106,7 +111,13 @@ fn main() -> ExitCode {
             &dir.unwrap_or_else(|| commands::validate::default_output(Fidelity::Default)),
         ),
         Command::Check { scene } => commands::check::check(&scene),
-        Command::Run { scene, out } => commands::run::run(&scene, out.as_deref()),
+        Command::Run { scene, out, resume: Some(dir) } => {
+            debug_assert!(out.is_none());
+            commands::run::resume(scene.as_deref(), &dir)
+        }
+        Command::Run { scene: Some(scene), out, resume: None } => commands::run::run(&scene, out.as_deref()),
+        // clap requires a scene without --resume.
+        Command::Run { scene: None, resume: None, .. } => commands::Outcome::BadInput,
         Command::Bench { quick, compare, out } => {
             let fidelity = if quick { Fidelity::Quick } else { Fidelity::Default };
             validation::bench::command(

@@ -171,6 +171,43 @@ impl CoupledDiscs {
         Ok(())
     }
 
+    /// The evolving state: the DEM's, the last step's loads and bookkeeping, and the
+    /// momentum-exchange maps when the discs use it.
+    pub fn export_state(&self) -> crate::checkpoint::CouplingState {
+        crate::checkpoint::CouplingState {
+            dem: self.dem.export_state(),
+            loads: self.loads.clone(),
+            stats: self.stats,
+            exchange: self.exchange.as_ref().map(|me| me.export_state()),
+        }
+    }
+
+    /// Restores a state exported from the coupling of the same scene on an `nx`·`ny` fluid.
+    pub fn import_state(
+        &mut self,
+        s: &crate::checkpoint::CouplingState,
+        grid: [usize; 2],
+    ) -> Result<(), crate::checkpoint::StateError> {
+        use crate::checkpoint::{same_len, StateError};
+        let n = self.dem.discs().len();
+        same_len("coupling.loads", s.loads.len(), n)?;
+        self.dem.import_state(&s.dem)?;
+        match (&mut self.exchange, &s.exchange) {
+            (Some(me), Some(e)) => me.import_state(e, n, grid)?,
+            (None, None) => {}
+            _ => {
+                return Err(StateError {
+                    part: "coupling.exchange".into(),
+                    message: "the checkpoint and the scene use different coupling methods".into(),
+                })
+            }
+        }
+        self.loads = s.loads.clone();
+        self.stats = s.stats;
+        self.sync_solids();
+        Ok(())
+    }
+
     /// The DEM system (discs, walls, contacts, energies).
     /// Heap bytes of the obstacle mask copy, of the PSM map (with the coupling's disc and load
     /// lists) and of the DEM.

@@ -194,6 +194,63 @@ impl MovingBounceBack {
         }
     }
 
+    /// The state the next step reads: this step's disc nodes, loads and counters.
+    pub fn export_state(&self) -> crate::checkpoint::ExchangeState {
+        use crate::checkpoint::{ExchangeState, SolidNodeState};
+        ExchangeState {
+            grid_len: self.current.owner.len() as u64,
+            nodes: self
+                .current
+                .nodes
+                .iter()
+                .map(|n| SolidNodeState { x: n.x, y: n.y, disc: n.disc, offset: n.offset })
+                .collect(),
+            loads: self.loads.clone(),
+            links: self.links as u64,
+            fallbacks: self.fallbacks as u64,
+            refill: self.refiller.stats,
+            started: self.started,
+        }
+    }
+
+    /// Restores an exported state on a coupling of the same scene (`discs` discs on an
+    /// `nx`·`ny` grid). The previous step's map is not needed: the next step replaces it.
+    pub fn import_state(
+        &mut self,
+        s: &crate::checkpoint::ExchangeState,
+        discs: usize,
+        [nx, ny]: [usize; 2],
+    ) -> Result<(), crate::checkpoint::StateError> {
+        let nodes = nx * ny;
+        use crate::checkpoint::StateError;
+        let bad = |message: String| StateError { part: "coupling.exchange".into(), message };
+        if s.grid_len != 0 && s.grid_len != nodes as u64 {
+            return Err(bad(format!("has a grid of {} nodes; this scene has {nodes}", s.grid_len)));
+        }
+        if s.loads.len() > discs {
+            return Err(bad(format!("has {} loads for {discs} discs", s.loads.len())));
+        }
+        let len = s.grid_len as usize;
+        let mut owner = vec![NONE; len];
+        let mut list = Vec::with_capacity(s.nodes.len());
+        for n in &s.nodes {
+            let cell = n.y as usize * nx + n.x as usize;
+            if n.x as usize >= nx || cell >= len || n.disc as usize >= discs {
+                return Err(bad(format!("has a node ({}, {}) of disc {} outside the scene", n.x, n.y, n.disc)));
+            }
+            owner[cell] = n.disc;
+            list.push(SolidNode { x: n.x, y: n.y, disc: n.disc, offset: n.offset });
+        }
+        self.current = NodeMap { owner, nodes: list };
+        self.previous = NodeMap::default();
+        self.loads = s.loads.clone();
+        self.links = s.links as usize;
+        self.fallbacks = s.fallbacks as usize;
+        self.refiller.stats = s.refill;
+        self.started = s.started;
+        Ok(())
+    }
+
     /// Before a fluid step: maps the discs' nodes, refills the nodes they uncovered since the
     /// last step, writes every boundary link's population into `src` (the buffer the step
     /// streams from) and sums the loads. `discs` are the discs' current states.

@@ -159,6 +159,50 @@ impl<T: Real> Fluid<T> {
         }
     }
 
+    /// The evolving state (both population buffers, force, inlet factor, step count), exactly.
+    pub fn export_state(&self) -> crate::checkpoint::FluidState {
+        crate::checkpoint::FluidState {
+            steps: self.steps,
+            precision_bytes: std::mem::size_of::<T>() as u8,
+            populations: self.src.iter().map(|v| v.to_f64()).collect(),
+            last_source: self.dst.iter().map(|v| v.to_f64()).collect(),
+            force: self.force(),
+            inflow_scale: self.inflow_scale.to_f64(),
+        }
+    }
+
+    /// Restores a state exported from a fluid of the same scene (size, precision, forcing).
+    pub fn import_state(&mut self, s: &crate::checkpoint::FluidState) -> Result<(), crate::checkpoint::StateError> {
+        use crate::checkpoint::{same_len, StateError};
+        let bytes = std::mem::size_of::<T>();
+        if s.precision_bytes as usize != bytes {
+            return Err(StateError {
+                part: "fluid.precision".into(),
+                message: format!("is {} bytes per population; this run uses {bytes}", s.precision_bytes),
+            });
+        }
+        same_len("fluid.populations", s.populations.len(), self.src.len())?;
+        same_len("fluid.last_source", s.last_source.len(), self.dst.len())?;
+        if s.force.is_some() != self.force.is_some() {
+            return Err(StateError {
+                part: "fluid.force".into(),
+                message: "is present in only one of the checkpoint and the scene".into(),
+            });
+        }
+        for (d, v) in self.src.iter_mut().zip(&s.populations) {
+            *d = T::from_f64(*v);
+        }
+        for (d, v) in self.dst.iter_mut().zip(&s.last_source) {
+            *d = T::from_f64(*v);
+        }
+        if let Some(f) = s.force {
+            self.set_force(f);
+        }
+        self.inflow_scale = T::from_f64(s.inflow_scale);
+        self.steps = s.steps;
+        Ok(())
+    }
+
     /// Sets every node to the equilibrium of `state(x, y) = (ρ, u_x, u_y)`.
     pub fn initialise(&mut self, state: impl Fn(usize, usize) -> (f64, f64, f64)) {
         self.initialise_populations(|x, y| {

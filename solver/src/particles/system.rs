@@ -9,6 +9,8 @@ use super::virtual_mass;
 use super::{Disc, Obstacle, Outlet, Periodicity, Removal, Vector, Wall};
 use std::collections::HashMap;
 
+mod state;
+
 pub use super::params::{DemParams, ExternalLoad};
 
 /// The other body of a contact, body A in the conventions of [`ContactParams`].

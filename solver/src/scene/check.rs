@@ -343,6 +343,9 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
             ));
         }
     }
+    if let Some(every) = s.output.checkpoint_every {
+        positive("output.checkpoint_every", every)?;
+    }
     let node_updates = (nx * ny) as f64 * steps as f64;
     let disc_updates = s.particles.len() as f64 * dem_substeps as f64 * steps as f64;
     let wall_seconds_estimate =

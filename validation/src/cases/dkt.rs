@@ -40,6 +40,7 @@
 use super::settling::{
     fem_check, fem_terminal, finite_check, paper_dem, sim_error, terminal_velocity, Trajectory, G, RHO_F,
 };
+use super::support::save_scene_as;
 use super::{Case, CaseError, Fidelity, RunContext, Throughput};
 use crate::report::LineChart;
 use crate::results::{CaseResult, Check, Series};
@@ -58,7 +59,7 @@ mod report;
 mod single;
 pub use cost::{coupling_cost, PartCost};
 use report::{aligned_note, draw_charts, write_section};
-pub use single::run_single;
+pub use single::{run_single, single_scene};
 
 pub struct DktPaper;
 
@@ -141,6 +142,7 @@ pub fn dkt_scene_with(
             vtk: false,
             vtk_every: None,
             vtk_format: Default::default(),
+            checkpoint_every: None,
         },
     }
 }
@@ -335,6 +337,7 @@ impl Case for DktPaper {
         let mut series = BTreeMap::new();
 
         // The pair.
+        save_scene_as(&ctx.case_dir, "dkt-pair", &dkt_scene(&pair_centres(SEPARATION, OFFSET), duration, 1))?;
         let pair = run_pair(pair_centres(SEPARATION, OFFSET), duration, 1, &|f, m| (ctx.progress)(0.6 * f, m))?;
         tp.add(pair.nodes, pair.steps, pair.seconds);
         let main_mlups = pair.nodes as f64 * pair.steps as f64 / pair.seconds / 1e6;
@@ -424,6 +427,7 @@ impl Case for DktPaper {
         let me_pair = if quick {
             PairRun { min_gap: f64::NAN, min_gap_time: f64::NAN, ..Default::default() }
         } else {
+            save_scene_as(&ctx.case_dir, "dkt-pair-me-trt", &me_scene)?;
             run_scene_pair(me_scene, &|f, m| (ctx.progress)(0.6 * f, m))?
         };
         tp.add(me_pair.nodes, me_pair.steps, me_pair.seconds);
@@ -457,6 +461,7 @@ impl Case for DktPaper {
         series.insert("gap_mm_me_trt".to_string(), me_gap);
 
         // One disc alone, against the FEM terminal velocity.
+        save_scene_as(&ctx.case_dir, "dkt-single", &single_scene(if quick { 1.0 } else { 2.0 }))?;
         let single = run_single(if quick { 1.0 } else { 2.0 }, &|f, m| (ctx.progress)(0.6 + 0.1 * f, m))?;
         tp.add(single.nodes, single.steps, single.seconds);
         let terminal = terminal_velocity(&single, 0.3);
@@ -499,9 +504,11 @@ impl Case for DktPaper {
                     pair.clone()
                 } else {
                     let share = 0.25 / cases.len() as f64;
-                    let r = run_pair(pair_centres(sep, off), if refine > 1 { 0.8 } else { 1.2 }, refine, &|f, m| {
-                        (ctx.progress)(0.7 + share * (i as f64 + f), m)
-                    })?;
+                    let (centres, duration) = (pair_centres(sep, off), if refine > 1 { 0.8 } else { 1.2 });
+                    let label = format!("dkt-pair sep {} mm off {} mm refine {refine}", sep * 1e3, off * 1e3);
+                    save_scene_as(&ctx.case_dir, &label, &dkt_scene(&centres, duration, refine))?;
+                    let r =
+                        run_pair(centres, duration, refine, &|f, m| (ctx.progress)(0.7 + share * (i as f64 + f), m))?;
                     tp.add(r.nodes, r.steps, r.seconds);
                     r
                 };

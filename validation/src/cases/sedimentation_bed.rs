@@ -171,6 +171,7 @@ impl BedSetup {
                 vtk: false,
                 vtk_every: None,
                 vtk_format: Default::default(),
+                checkpoint_every: None,
             },
         }
     }
@@ -326,6 +327,7 @@ impl Case for SedimentationBed {
     fn run(&self, fidelity: Fidelity, ctx: &RunContext) -> Result<CaseResult, CaseError> {
         let mut tp = Throughput::new();
         let setup = BedSetup::new(fidelity);
+        super::support::save_scene_as(&ctx.case_dir, &setup.scene().name, &setup.scene())?;
         let run = run_bed(&setup, ctx.progress)?;
         tp.add(run.nodes, run.steps, run.seconds);
         let checks = vec![

@@ -169,6 +169,7 @@ impl SettlingSetup {
                 vtk: false,
                 vtk_every: None,
                 vtk_format: Default::default(),
+                checkpoint_every: None,
             },
         }
     }

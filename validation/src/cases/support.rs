@@ -84,6 +84,30 @@ pub fn save_scene(case_dir: &Path, scene: &Scene) -> Result<(), CaseError> {
     Ok(())
 }
 
+/// As [`save_scene`] to `<case dir>/scenes/<label as a file name>.json`, for cases whose runs
+/// share a scene name or are named by a label with spaces and symbols ("τ = 0.52, ME + TRT").
+pub fn save_scene_as(case_dir: &Path, label: &str, scene: &Scene) -> Result<(), CaseError> {
+    let dir = case_dir.join("scenes");
+    std::fs::create_dir_all(&dir)?;
+    let text = serde_json::to_string_pretty(scene).map_err(|e| CaseError::Other(e.to_string()))?;
+    crate::report::write_atomic(&dir.join(format!("{}.json", file_stem(label))), text.as_bytes())?;
+    Ok(())
+}
+
+/// `label` as a portable file name: lower-case ASCII letters, digits and dots, τ as "tau", ν as "nu",
+/// Δ as "d", every other run of characters one '-'.
+pub fn file_stem(label: &str) -> String {
+    let mut out = String::new();
+    for c in label.replace('τ', "tau").replace('ν', "nu").replace('Δ', "d").chars() {
+        if c.is_ascii_alphanumeric() || c == '.' {
+            out.push(c.to_ascii_lowercase());
+        } else if !out.ends_with('-') {
+            out.push('-');
+        }
+    }
+    out.trim_matches('-').to_string()
+}
+
 /// As [`run_to_steady`] for a scene's simulation: steps in blocks of `block` until the relative
 /// L2 change of `field` over a block is below `tol` or `max_steps` are taken.
 pub fn run_scene_to_steady(
@@ -126,5 +150,13 @@ mod tests {
         let e: Vec<f64> = h.iter().map(|h: &f64| 3.0 * h.powf(1.7)).collect();
         let (p, c) = fit_order(&h, &e);
         assert!((p - 1.7).abs() < 1e-12 && (c - 3.0).abs() < 1e-10);
+    }
+
+    #[test]
+    fn labels_become_portable_file_names() {
+        assert_eq!(file_stem("τ = 0.52, ME + TRT"), "tau-0.52-me-trt");
+        assert_eq!(file_stem("sedimentation bed, 8 discs"), "sedimentation-bed-8-discs");
+        assert_eq!(file_stem("τ = 0.6 (Δx/2)"), "tau-0.6-dx-2");
+        assert_eq!(file_stem("ν = 5e-4"), "nu-5e-4");
     }
 }

@@ -1,10 +1,12 @@
 //! `lbdem run SCENE.json [--out DIR]`: checks a user scene (refusing bad input with exit
 //! status 2 and writing nothing), runs it, and writes the final fields as VTK image data, a
 //! ParaView time series when `output.vtk_every` is set, the time series as CSV, and the
-//! derived numbers as JSON.
+//! derived numbers as JSON. With `output.checkpoint_every` it also keeps `checkpoint.bin` (and
+//! a copy of the scene, `scene.json`), from which `lbdem run --resume DIR` continues bitwise.
 
 use super::snapshots::{fluid_document, Snapshots};
 use super::{panic_guard, Outcome};
+use crate::checkpoint::{self, Checkpoint};
 use crate::report::{write_atomic, write_json};
 use crate::vtk::Encoding;
 use rayon::prelude::*;
@@ -99,7 +101,19 @@ pub fn run(scene_path: &Path, out: Option<&Path>) -> Outcome {
             PathBuf::from("runs").join(stem)
         }
     };
-    match panic_guard::catch(|| run_scene(scene_path, &out)) {
+    guarded(scene_path, &out, false)
+}
+
+/// Continues the run in `dir` from its checkpoint; the scene is `scene_path` or, by default,
+/// the copy the run left in `dir/scene.json`. A missing, corrupt or foreign checkpoint is bad
+/// input (exit status 2).
+pub fn resume(scene_path: Option<&Path>, dir: &Path) -> Outcome {
+    let scene_path = scene_path.map(Path::to_path_buf).unwrap_or_else(|| dir.join("scene.json"));
+    guarded(&scene_path, dir, true)
+}
+
+fn guarded(scene_path: &Path, out: &Path, resume: bool) -> Outcome {
+    match panic_guard::catch(|| run_scene(scene_path, out, resume)) {
         Ok(outcome) => outcome,
         Err(message) => {
             eprintln!("error: internal error in lbdem (a bug; please report it with the scene): {message}");
@@ -116,17 +130,28 @@ pub fn run(scene_path: &Path, out: Option<&Path>) -> Outcome {
     }
 }
 
-fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
+fn run_scene(scene_path: &Path, out: &Path, resume: bool) -> Outcome {
     let checked = match super::check::load_checked(scene_path) {
         Ok(c) => c,
         Err(o) => return o,
     };
-    let sim = match AnySimulation::from_scene(&checked) {
+    let mut sim = match AnySimulation::from_scene(&checked) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {}: {e}", scene_path.display());
             return Outcome::BadInput;
         }
+    };
+    let restart = if resume {
+        match load_checkpoint(&mut sim, out, &checked) {
+            Ok(c) => Some(c),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return Outcome::BadInput;
+            }
+        }
+    } else {
+        None
     };
     let d = &checked.derived();
     eprintln!(
@@ -145,9 +170,17 @@ fn run_scene(scene_path: &Path, out: &Path) -> Outcome {
     for w in checked.warnings() {
         eprintln!("warning: {w}");
     }
+    if checked.scene().output.checkpoint_every.is_some() && !resume {
+        // The run directory holds the scene it can be resumed with.
+        let copied = std::fs::read(scene_path).and_then(|text| write_atomic(&out.join("scene.json"), &text));
+        if let Err(e) = copied {
+            eprintln!("error: cannot copy the scene to {}: {e}", out.join("scene.json").display());
+            return Outcome::Failed;
+        }
+    }
     let result = match sim {
-        AnySimulation::F32(s) => execute(s, out, &checked),
-        AnySimulation::F64(s) => execute(s, out, &checked),
+        AnySimulation::F32(s) => execute(s, out, &checked, restart),
+        AnySimulation::F64(s) => execute(s, out, &checked, restart),
     };
     match result {
         Ok(()) => Outcome::Success,
@@ -183,7 +216,32 @@ fn stride(seconds: f64, dt: f64) -> u64 {
     (seconds / dt).round().max(1.0) as u64
 }
 
-fn execute<T: Real>(mut sim: Simulation<T>, out: &Path, checked: &solver::scene::CheckedScene) -> Result<(), String> {
+/// Reads `dir/checkpoint.bin`, refusing one of another format, version or scene, and restores
+/// the state it holds into `sim`.
+fn load_checkpoint(
+    sim: &mut AnySimulation,
+    dir: &Path,
+    checked: &solver::scene::CheckedScene,
+) -> Result<Checkpoint, String> {
+    let path = dir.join(checkpoint::FILE_NAME);
+    let bytes = std::fs::read(&path).map_err(|e| format!("cannot read the checkpoint {}: {e}", path.display()))?;
+    let c = checkpoint::decode(&bytes, checkpoint::scene_hash(checked.scene()))
+        .map_err(|e| format!("the checkpoint {} {e}", path.display()))?;
+    match sim {
+        AnySimulation::F32(s) => s.import_state(&c.state),
+        AnySimulation::F64(s) => s.import_state(&c.state),
+    }
+    .map_err(|e| format!("the checkpoint {} does not fit the scene: {e}", path.display()))?;
+    eprintln!("resuming at step {} from {}", c.state.fluid.steps, path.display());
+    Ok(c)
+}
+
+fn execute<T: Real>(
+    mut sim: Simulation<T>,
+    out: &Path,
+    checked: &solver::scene::CheckedScene,
+    restart: Option<Checkpoint>,
+) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let output = &checked.scene().output;
     let dt = checked.scene().lattice.dt;
@@ -198,26 +256,57 @@ fn execute<T: Real>(mut sim: Simulation<T>, out: &Path, checked: &solver::scene:
     let mut snapshots = output.vtk_every.map(|e| Snapshots::new(out, stride(e, dt), total, encoding, discs > 0));
     // Observers are called on the common stride and each keeps its own.
     let common = snapshots.as_ref().map(|_| gcd(every, stride(output.vtk_every.unwrap_or(0.0), dt))).unwrap_or(every);
+    let resumed = restart.is_some();
+    if let Some(c) = restart {
+        series.rows = c.series_rows;
+        if let Some(s) = snapshots.as_mut() {
+            s.restore(c.vtk_fluid, c.vtk_discs);
+        }
+    }
+    // Checkpoints after every step that is a multiple of this (never after the last).
+    let checkpoint_every = output.checkpoint_every.map(|e| stride(e, dt));
+    let scene_hash = checkpoint::scene_hash(checked.scene());
+    let mut checkpoint_error = None;
     let bar = super::progress_bar(sim.derived.steps);
     let start = Instant::now();
+    let first_step = sim.fluid.steps();
     let mut fault = (panic_guard::injected_fault().as_deref() == Some("panic-in-step")).then_some(Fault { samples: 0 });
-    let outcome = {
-        let mut observers: Vec<&mut dyn Observer<T>> = vec![&mut series];
-        if let Some(s) = snapshots.as_mut() {
-            observers.push(s);
+    let mut at_start = !resumed;
+    let outcome = loop {
+        let until = checkpoint_every.map(|c| (sim.fluid.steps() / c + 1) * c).unwrap_or(total);
+        let piece = {
+            let mut observers: Vec<&mut dyn Observer<T>> = vec![&mut series];
+            if let Some(s) = snapshots.as_mut() {
+                observers.push(s);
+            }
+            if let Some(f) = fault.as_mut() {
+                observers.push(f);
+            }
+            if std::mem::take(&mut at_start) {
+                for o in observers.iter_mut() {
+                    o.observe(&sim);
+                }
+            }
+            sim.run_until(&mut observers, common, until, |n, _| bar.set_position(n))
+        };
+        if piece.is_err() || sim.fluid.steps() >= total {
+            break piece;
         }
-        if let Some(f) = fault.as_mut() {
-            observers.push(f);
+        let [vtk_fluid, vtk_discs] = snapshots.as_ref().map(|s| s.collections()).unwrap_or_default();
+        let c = Checkpoint { state: sim.export_state(), series_rows: series.rows.clone(), vtk_fluid, vtk_discs };
+        let path = out.join(checkpoint::FILE_NAME);
+        if let Err(e) = write_atomic(&path, &checkpoint::encode(&c, scene_hash)) {
+            checkpoint_error = Some(format!("cannot write the checkpoint {}: {e}", path.display()));
+            break Ok(());
         }
-        sim.run(&mut observers, common, |n, _| bar.set_position(n))
     };
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     let l = *sim.fluid.layout();
-    let mlups = (l.nx() * l.ny()) as f64 * sim.fluid.steps() as f64 / seconds / 1e6;
+    let mlups = (l.nx() * l.ny()) as f64 * (sim.fluid.steps() - first_step) as f64 / seconds / 1e6;
     // The series up to the last good sample is worth keeping even after a divergence.
     write_atomic(&out.join("series.csv"), series.csv().as_bytes()).map_err(|e| e.to_string())?;
-    let snapshot_error = snapshots.as_mut().and_then(|s| s.error.take());
+    let snapshot_error = snapshots.as_mut().and_then(|s| s.error.take()).or(checkpoint_error);
     let (status, failure) = match &outcome {
         Ok(()) if snapshot_error.is_some() => ("error", snapshot_error),
         Ok(()) => ("completed", None),

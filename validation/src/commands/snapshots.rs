@@ -81,6 +81,17 @@ impl Snapshots {
         }
     }
 
+    /// Copies of the (time s, file) lists of the fluid and disc collections so far.
+    pub fn collections(&self) -> [Vec<(f64, String)>; 2] {
+        [self.fluid.clone(), self.particles.clone()]
+    }
+
+    /// Continues collections a checkpoint recorded (the files are already in `dir`).
+    pub fn restore(&mut self, fluid: Vec<(f64, String)>, particles: Vec<(f64, String)>) {
+        self.fluid = fluid;
+        self.particles = particles;
+    }
+
     fn write<T: Real>(&mut self, sim: &Simulation<T>) -> std::io::Result<()> {
         let n = sim.fluid.steps();
         let name = format!("vtk/fluid_{n:010}.vti");

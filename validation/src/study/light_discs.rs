@@ -136,6 +136,7 @@ impl Setup {
                 vtk: false,
                 vtk_every: None,
                 vtk_format: Default::default(),
+                checkpoint_every: None,
             },
         }
     }

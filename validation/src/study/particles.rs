@@ -132,6 +132,7 @@ fn scene(
             vtk: false,
             vtk_every: None,
             vtk_format: Default::default(),
+            checkpoint_every: None,
         },
     }
 }

@@ -2,9 +2,14 @@
 
 use super::*;
 
+/// The scene of [`run_single`]: one disc on the centreline for `duration` s.
+pub fn single_scene(duration: f64) -> Scene {
+    dkt_scene(&[[0.5 * WIDTH, LOWER_Y]], duration, 1)
+}
+
 /// One disc alone in the same channel, released on the centreline, as a settling trajectory.
 pub fn run_single(duration: f64, progress: &(dyn Fn(f64, &str) + Sync)) -> Result<Trajectory, CaseError> {
-    let scene = dkt_scene(&[[0.5 * WIDTH, LOWER_Y]], duration, 1);
+    let scene = single_scene(duration);
     let checked = scene.check(&Default::default()).map_err(|e| CaseError::Other(e.to_string()))?;
     let mut sim = Simulation::<f64>::from_scene(&checked).map_err(sim_error)?;
     let total = checked.derived().steps;

@@ -137,6 +137,9 @@ impl Case for SettlingChannel4 {
         };
         let mut all = setups.clone();
         all.extend(me_setups.iter().cloned());
+        for s in &all {
+            super::super::support::save_scene_as(&ctx.case_dir, &format!("settling-channel4 {}", s.label), &s.scene())?;
+        }
         let mut trajs = run_all(&all, &|f, m| (ctx.progress)(f, m), &mut tp)?;
         let me_trajs = trajs.split_off(setups.len());
         for (i, &k) in runs_idx.iter().enumerate() {

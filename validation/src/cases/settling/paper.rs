@@ -50,10 +50,20 @@ impl Case for SettlingPaper {
         }
         let mut all = setups.clone();
         all.extend(others.iter().map(|o| o.0.clone()));
+        for s in &all {
+            super::super::support::save_scene_as(&ctx.case_dir, &format!("settling-paper {}", s.label), &s.scene())?;
+        }
         let mut trajs = run_all(&all, &|f, m| (ctx.progress)(f, m), &mut tp)?;
         let other_trajs = trajs.split_off(setups.len());
         let fines: Vec<Trajectory> = if fidelity == Fidelity::Full {
             let fine: Vec<SettlingSetup> = taus.iter().map(|&k| paper_setup(PAPER_TAUS[k], 2, 6.0)).collect();
+            for s in &fine {
+                super::super::support::save_scene_as(
+                    &ctx.case_dir,
+                    &format!("settling-paper {}", s.label),
+                    &s.scene(),
+                )?;
+            }
             run_all(&fine, &|f, m| (ctx.progress)(f, m), &mut tp)?
         } else {
             Vec::new()

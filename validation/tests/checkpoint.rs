@@ -1,0 +1,213 @@
+//! Checkpoint/restart of `lbdem run`: a run resumed from the checkpoint written halfway
+//! continues bitwise as the uninterrupted run (series.csv, run.json, final fields), for discs
+//! with active tangential springs under a time-dependent body force (PSM and momentum
+//! exchange) and for an f32 channel with a time-dependent inlet; a truncated, corrupt,
+//! foreign-version or other-scene checkpoint is refused with exit status 2 naming the problem.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn lbdem() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_lbdem"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lbdem-checkpoint-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A spinning disc just above the floor of a closed box (friction 0.3) with a second one just
+/// above it, slightly off its axis: within the first half the lower lands and the upper lands
+/// on it, so floor and disc–disc springs are active at the checkpoint; a sinusoidal body force
+/// drives the fluid. 200 steps of 10 DEM sub-steps, a checkpoint at step 100.
+fn discs_scene(method: &str) -> serde_json::Value {
+    serde_json::json!({
+        "name": format!("checkpoint-discs-{method}"),
+        "lattice": { "nodes": [40, 24], "dx": 1.0e-3, "dt": 1.0e-4 },
+        "duration": 0.02,
+        "fluid": { "density": 1000.0, "tau": 0.65 },
+        "collision": { "operator": "trt" },
+        "body_force": [2.0, 0.0],
+        "body_force_profile": { "type": "sin", "amplitude": 1.0, "period": 0.025, "phase": 0.3 },
+        "boundaries": {
+            "west": { "type": "wall" }, "east": { "type": "wall" },
+            "south": { "type": "wall" }, "north": { "type": "wall" }
+        },
+        "particles": [
+            { "center": [0.018, 0.00402], "radius": 4.0e-3, "density": 2500.0, "velocity": [0.01, -0.01], "angular_velocity": 10.0 },
+            { "center": [0.0185, 0.01204], "radius": 4.0e-3, "density": 2500.0, "velocity": [0.0, -0.01] }
+        ],
+        "dem": {
+            "dt": 1.0e-5, "normal_stiffness": 2.5e6, "tangential_stiffness": 1.0e6,
+            "normal_damping": 1.0, "friction": 0.3
+        },
+        "coupling": { "method": method },
+        "gravity": [0.0, -9.8],
+        "velocity_scale": 0.06,
+        "length_scale": 0.008,
+        "output": { "every": 0.001, "vtk": true, "checkpoint_every": 0.01 }
+    })
+}
+
+/// An f32 channel whose inlet follows a sine in time: 300 steps, checkpoints every 100.
+fn channel_scene() -> serde_json::Value {
+    serde_json::json!({
+        "name": "checkpoint-channel-f32",
+        "lattice": { "nodes": [30, 16], "dx": 1.0e-3, "dt": 1.0e-4 },
+        "duration": 0.03,
+        "precision": "f32",
+        "fluid": { "density": 1000.0, "tau": 0.7 },
+        "collision": { "operator": "bgk" },
+        "boundaries": {
+            "west": { "type": "velocity", "peak": 0.04,
+                      "profile": { "type": "sin", "amplitude": 0.5, "period": 0.02, "mean": 0.5 } },
+            "east": { "type": "outflow", "density": 1000.0 },
+            "south": { "type": "wall" }, "north": { "type": "wall" }
+        },
+        "output": { "every": 0.001, "probes": [[0.015, 0.008]], "checkpoint_every": 0.01 }
+    })
+}
+
+fn run(scene: &Path, out: &Path) -> Output {
+    lbdem().arg("run").arg(scene).arg("--out").arg(out).output().unwrap()
+}
+
+fn resume(dir: &Path, scene: Option<&Path>) -> Output {
+    let mut c = lbdem();
+    c.arg("run");
+    if let Some(s) = scene {
+        c.arg(s);
+    }
+    c.arg("--resume").arg(dir).output().unwrap()
+}
+
+/// run.json without what measures the process rather than the run: the wall-clock fields and
+/// the buffers' measured capacities (a resumed process never grew its contact and PSM lists
+/// through the first half; the estimate `derived.memory` is compared).
+fn run_json(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    for k in ["wall_seconds", "mlups", "memory_measured"] {
+        v.as_object_mut().unwrap().remove(k);
+    }
+    v
+}
+
+/// Runs `scene` straight through in `dir/straight`, then resumes a copy of its halfway
+/// checkpoint (and scene copy) in `dir/resumed`: every output must be identical.
+fn straight_and_resumed(name: &str, scene: serde_json::Value, final_fields: bool) -> PathBuf {
+    let dir = temp(name);
+    let file = dir.join("scene.json");
+    std::fs::write(&file, scene.to_string()).unwrap();
+    let straight = dir.join("straight");
+    let o = run(&file, &straight);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    // A second process continues from what the first left halfway: the checkpoint of the
+    // last multiple of checkpoint_every before the end, and the scene copy.
+    let resumed = dir.join("resumed");
+    std::fs::create_dir_all(&resumed).unwrap();
+    for f in ["checkpoint.bin", "scene.json"] {
+        std::fs::copy(straight.join(f), resumed.join(f)).unwrap();
+    }
+    let o = resume(&resumed, None);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("resuming at step"), "{err}");
+    let a = std::fs::read_to_string(straight.join("series.csv")).unwrap();
+    let b = std::fs::read_to_string(resumed.join("series.csv")).unwrap();
+    assert!(a.lines().count() > 10, "{a}");
+    assert_eq!(a, b, "series.csv of the resumed run differs");
+    assert_eq!(run_json(&straight), run_json(&resumed));
+    if final_fields {
+        let (a, b) =
+            (std::fs::read(straight.join("fields.vti")).unwrap(), std::fs::read(resumed.join("fields.vti")).unwrap());
+        assert!(a == b, "the final fields (raw f64) of the resumed run differ");
+    }
+    dir
+}
+
+#[test]
+fn discs_with_springs_resume_bitwise_with_psm() {
+    let dir = straight_and_resumed("psm", discs_scene("psm"), true);
+    // The checkpoint (t = 10 ms, the eleventh row) really held springs: the lower disc
+    // overlaps the floor and the upper overlaps the lower (a check on the scene, not on the
+    // restart).
+    let csv = std::fs::read_to_string(dir.join("straight/series.csv")).unwrap();
+    let row: Vec<f64> = csv.lines().nth(11).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert!((row[0] - 0.01).abs() < 1e-12, "{row:?}");
+    let (x0, y0, x1, y1) = (row[3], row[4], row[10], row[11]);
+    let radius = 4.0e-3;
+    assert!(y0 < radius, "the lower disc should touch the floor at the checkpoint: y = {y0}");
+    assert!(((x1 - x0).hypot(y1 - y0)) < 2.0 * radius, "the discs should touch at the checkpoint");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn discs_with_springs_resume_bitwise_with_momentum_exchange() {
+    let dir = straight_and_resumed("me", discs_scene("momentum_exchange"), true);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn an_f32_channel_with_an_inlet_profile_resumes_bitwise() {
+    let dir = straight_and_resumed("f32", channel_scene(), true);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+fn refused(dir: &Path, scene: Option<&Path>, needle: &str) {
+    let o = resume(dir, scene);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(needle), "expected `{needle}` in: {err}");
+}
+
+#[test]
+fn bad_checkpoints_are_refused_with_exit_2_naming_the_problem() {
+    let dir = temp("refusals");
+    let file = dir.join("scene.json");
+    std::fs::write(&file, channel_scene().to_string()).unwrap();
+    let good = dir.join("good");
+    assert_eq!(run(&file, &good).status.code(), Some(0));
+    let bytes = std::fs::read(good.join("checkpoint.bin")).unwrap();
+    let case = |name: &str, bytes: &[u8]| {
+        let d = dir.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::copy(good.join("scene.json"), d.join("scene.json")).unwrap();
+        std::fs::write(d.join("checkpoint.bin"), bytes).unwrap();
+        d
+    };
+    refused(&case("truncated", &bytes[..bytes.len() / 2]), None, "is truncated");
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0x10;
+    refused(&case("corrupt", &flipped), None, "is corrupt");
+    let mut version = bytes.clone();
+    version[8..12].copy_from_slice(&99u32.to_le_bytes());
+    refused(&case("version", &version), None, "format version 99");
+    refused(&case("not-a-checkpoint", b"{\"hello\": 1}"), None, "is not an lbdem checkpoint");
+    let mut other = channel_scene();
+    other["fluid"]["tau"] = serde_json::json!(0.72);
+    let other_file = dir.join("other.json");
+    std::fs::write(&other_file, other.to_string()).unwrap();
+    refused(&case("other-scene", &bytes), Some(&other_file), "another scene");
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    std::fs::copy(good.join("scene.json"), empty.join("scene.json")).unwrap();
+    refused(&empty, None, "cannot read the checkpoint");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_non_positive_checkpoint_interval_is_refused() {
+    let dir = temp("interval");
+    let mut s = channel_scene();
+    s["output"]["checkpoint_every"] = serde_json::json!(0.0);
+    let file = dir.join("scene.json");
+    std::fs::write(&file, s.to_string()).unwrap();
+    let o = run(&file, &dir.join("out"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("output.checkpoint_every"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
+}
