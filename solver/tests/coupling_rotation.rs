@@ -68,6 +68,7 @@ fn couette_scene(n: usize, coupling: CouplingSpec, collision: CollisionSpec) -> 
             vtk_every: None,
             vtk_format: Default::default(),
             state: false,
+            checkpoint_every: None,
         },
     }
 }

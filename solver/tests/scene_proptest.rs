@@ -245,6 +245,7 @@ fn scene(
             vtk_every: vtk_every.map(|e| e * dt),
             vtk_format: if ascii { VtkFormat::Ascii } else { VtkFormat::Binary },
             state: false,
+            checkpoint_every: None,
         },
     }
 }

@@ -172,6 +172,7 @@ impl SettlingSetup {
                 vtk_every: None,
                 vtk_format: Default::default(),
                 state: false,
+                checkpoint_every: None,
             },
         }
     }

@@ -139,6 +139,7 @@ impl Setup {
                 vtk_every: None,
                 vtk_format: Default::default(),
                 state: false,
+                checkpoint_every: None,
             },
         }
     }
