@@ -186,6 +186,10 @@ pub fn tail_spread(v: &[f64], fraction: f64) -> f64 {
     }
     let start = ((1.0 - fraction) * v.len() as f64).floor() as usize;
     let tail = &v[start.min(v.len() - 1)..];
+    if tail.len() < 2 {
+        // One sample has no spread to measure: not a sign of a steady state.
+        return f64::NAN;
+    }
     let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
     for &x in tail {
         lo = lo.min(x);

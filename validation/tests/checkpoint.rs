@@ -1,7 +1,8 @@
 //! Checkpoint/restart of `lbdem run`: a run resumed from the checkpoint written halfway
 //! continues bitwise as the uninterrupted run (series.csv, run.json, final fields), for discs
 //! with active tangential springs under a time-dependent body force (PSM and momentum
-//! exchange) and for an f32 channel with a time-dependent inlet; a truncated, corrupt,
+//! exchange), for an f32 channel with a time-dependent inlet and for a cylinder under the
+//! steady-state filter; a truncated, corrupt,
 //! foreign-version or other-scene checkpoint is refused with exit status 2 naming the problem.
 
 use std::path::{Path, PathBuf};
@@ -153,6 +154,37 @@ fn discs_with_springs_resume_bitwise_with_momentum_exchange() {
 #[test]
 fn an_f32_channel_with_an_inlet_profile_resumes_bitwise() {
     let dir = straight_and_resumed("f32", channel_scene(), true);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A channel with an interpolated cylinder under selective frequency damping (applied every
+/// 2 steps, so the checkpoint falls between applications) and a stop rule that cannot end
+/// the run early (`min_time` = duration): the filtered populations, the drag history and the filter's counter must
+/// survive the restart.
+fn steady_cylinder_scene() -> serde_json::Value {
+    serde_json::json!({
+        "name": "checkpoint-steady-cylinder",
+        "lattice": { "nodes": [44, 17], "dx": 1.0e-3, "dt": 1.0e-4 },
+        "duration": 0.03,
+        "fluid": { "density": 1000.0, "tau": 0.6 },
+        "collision": { "operator": "trt" },
+        "boundaries": {
+            "west": { "type": "velocity", "peak": 0.05 },
+            "east": { "type": "outflow", "density": 1000.0 },
+            "south": { "type": "wall" }, "north": { "type": "wall" }
+        },
+        "obstacles": [ { "shape": "circle", "center": [0.01, 0.0085], "radius": 0.0025,
+                         "treatment": "interpolated_quadratic" } ],
+        "steady": { "apply_every": 2, "tol": 1.0e-30, "check_every": 0.001, "min_time": 0.03 },
+        "velocity_scale": 0.033,
+        "length_scale": 0.005,
+        "output": { "every": 0.001, "checkpoint_every": 0.015 }
+    })
+}
+
+#[test]
+fn a_steady_filter_resumes_bitwise() {
+    let dir = straight_and_resumed("steady", steady_cylinder_scene(), true);
     let _ = std::fs::remove_dir_all(dir);
 }
 

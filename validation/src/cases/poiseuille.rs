@@ -77,6 +77,7 @@ fn scene(
             vtk_every: None,
             vtk_format: Default::default(),
             state: false,
+            checkpoint_every: None,
         },
     }
 }

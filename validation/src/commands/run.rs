@@ -336,6 +336,7 @@ fn execute<T: Real>(
     let mut at_start = !resumed;
     let outcome = loop {
         let until = checkpoint_every.map(|c| (sim.fluid.steps() / c + 1) * c).unwrap_or(total);
+        let before = sim.fluid.steps();
         let piece = {
             let mut observers: Vec<&mut dyn Observer<T>> = vec![&mut series];
             if let Some(s) = snapshots.as_mut() {
@@ -351,7 +352,9 @@ fn execute<T: Real>(
             }
             sim.run_until(&mut observers, common, until, |n, _| bar.set_position(n))
         };
-        if piece.is_err() || sim.fluid.steps() >= total {
+        // A steady run ends at its stop rule, before `total`; a piece that took no step would
+        // only repeat itself.
+        if piece.is_err() || sim.fluid.steps() >= total || sim.steady_reached() || sim.fluid.steps() == before {
             break piece;
         }
         let [vtk_fluid, vtk_discs] = snapshots.as_ref().map(|s| s.collections()).unwrap_or_default();

@@ -64,6 +64,7 @@ pub fn scene(bench: &Benchmark, spec: &RunSpec, stop: Stop, from_run: Option<Str
             vtk_every: None,
             vtk_format: Default::default(),
             state: true,
+            checkpoint_every: None,
         },
     }
 }
