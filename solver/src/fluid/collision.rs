@@ -1,8 +1,12 @@
 //! Collision operators: BGK, TRT (two relaxation times) and MRT (Lallemand & Luo 2000), each
 //! with Guo forcing compiled in or out by a const parameter.
+//!
+//! Each is written once over [`Lanes`]: on one node (`T`) for [`Collide::collide`] and on a
+//! vector register of nodes ([`Pack`]) for [`Collide::collide_block`], the bulk kernel's call.
+//! Both evaluate the same roundings, so every kernel path gives bitwise the same populations.
 
-use super::forcing::guo_source;
-use crate::lattice::{equilibrium, moments, Q};
+use super::lanes::{self, Lanes, Pack, PAIRS};
+use crate::lattice::Q;
 use crate::real::Real;
 
 /// One node's collision, applied to post-streaming populations in place.
@@ -10,14 +14,63 @@ pub trait Collide<T: Real>: Sync + Send {
     /// Relaxes `f` towards equilibrium (with the body force `(fx, fy)` when `FORCED`) and
     /// returns the node's (ρ, u_x, u_y), u including the Guo half-force shift (lattice units).
     fn collide<const FORCED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T);
+
+    /// [`Collide::collide`] on `W` nodes at once (`f[i].0[k]`: population i of node k);
+    /// returns their ρ and |u|² (lattice units) for the divergence test. This default goes
+    /// node by node; BGK, TRT and MRT run lane-parallel (one vector operation per step).
+    #[inline(always)]
+    fn collide_block<const W: usize, const FORCED: bool>(
+        &self,
+        f: &mut [Pack<T, W>; Q],
+        fx: T,
+        fy: T,
+    ) -> (Pack<T, W>, Pack<T, W>) {
+        let (mut rho, mut u2) = (Pack([T::ZERO; W]), Pack([T::ZERO; W]));
+        for k in 0..W {
+            let mut g = [T::ZERO; Q];
+            for i in 0..Q {
+                g[i] = f[i].0[k];
+            }
+            let (r, ux, uy) = self.collide::<FORCED>(&mut g, fx, fy);
+            for i in 0..Q {
+                f[i].0[k] = g[i];
+            }
+            rho.0[k] = r;
+            u2.0[k] = ux * ux + uy * uy;
+        }
+        (rho, u2)
+    }
+}
+
+/// Implements [`Collide`] through the operator's lane-generic `relax`.
+macro_rules! collide_by_relax {
+    ($op:ident) => {
+        impl<T: Real> Collide<T> for $op<T> {
+            #[inline(always)]
+            fn collide<const FORCED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T) {
+                self.relax::<T, FORCED>(f, fx, fy)
+            }
+
+            #[inline(always)]
+            fn collide_block<const W: usize, const FORCED: bool>(
+                &self,
+                f: &mut [Pack<T, W>; Q],
+                fx: T,
+                fy: T,
+            ) -> (Pack<T, W>, Pack<T, W>) {
+                let (rho, ux, uy) = self.relax::<Pack<T, W>, FORCED>(f, fx, fy);
+                (rho, ux * ux + uy * uy)
+            }
+        }
+    };
 }
 
 #[inline(always)]
-fn velocity<T: Real, const FORCED: bool>(rho: T, jx: T, jy: T, fx: T, fy: T) -> (T, T) {
-    let inv = T::ONE / rho;
+fn velocity<T: Real, V: Lanes<T>, const FORCED: bool>(rho: V, jx: V, jy: V, fx: T, fy: T) -> (V, V) {
+    let inv = V::splat(T::ONE) / rho;
     if FORCED {
         let h = T::from_f64(0.5);
-        ((jx + h * fx) * inv, (jy + h * fy) * inv)
+        ((jx + V::splat(h * fx)) * inv, (jy + V::splat(h * fy)) * inv)
     } else {
         (jx * inv, jy * inv)
     }
@@ -33,18 +86,16 @@ impl<T: Real> Bgk<T> {
     pub fn new(tau: f64) -> Self {
         Self { omega: T::from_f64(1.0 / tau) }
     }
-}
 
-impl<T: Real> Collide<T> for Bgk<T> {
     #[inline(always)]
-    fn collide<const FORCED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T) {
-        let (rho, jx, jy) = moments(f);
-        let (ux, uy) = velocity::<T, FORCED>(rho, jx, jy, fx, fy);
-        let feq = equilibrium(rho, ux, uy);
-        let w = self.omega;
+    fn relax<V: Lanes<T>, const FORCED: bool>(&self, f: &mut [V; Q], fx: T, fy: T) -> (V, V, V) {
+        let (rho, jx, jy) = lanes::moments::<T, V>(f);
+        let (ux, uy) = velocity::<T, V, FORCED>(rho, jx, jy, fx, fy);
+        let feq = lanes::equilibrium::<T, V>(rho, ux, uy);
+        let w = V::splat(self.omega);
         if FORCED {
-            let s = guo_source(ux, uy, fx, fy);
-            let c = T::ONE - T::from_f64(0.5) * w;
+            let s = lanes::guo_source::<T, V>(ux, uy, fx, fy);
+            let c = V::splat(T::ONE - T::from_f64(0.5) * self.omega);
             for i in 0..Q {
                 f[i] = f[i] + w * (feq[i] - f[i]) + c * s[i];
             }
@@ -56,6 +107,8 @@ impl<T: Real> Collide<T> for Bgk<T> {
         (rho, ux, uy)
     }
 }
+
+collide_by_relax!(Bgk);
 
 /// Two relaxation times: ω⁺ = 1/τ⁺ sets the viscosity, ω⁻ follows from the magic parameter
 /// Λ = (τ⁺ − ½)(τ⁻ − ½). Λ = 3/16 puts halfway bounce-back walls exactly halfway for
@@ -71,39 +124,41 @@ impl<T: Real> Trt<T> {
         let tau_minus = 0.5 + magic / (tau - 0.5);
         Self { omega_plus: T::from_f64(1.0 / tau), omega_minus: T::from_f64(1.0 / tau_minus) }
     }
-}
 
-/// The opposite pairs (i, ī) with i in 1..=4 ∪ 5..=8 taken once.
-const PAIRS: [(usize, usize); 4] = [(1, 3), (2, 4), (5, 7), (6, 8)];
-
-impl<T: Real> Collide<T> for Trt<T> {
     #[inline(always)]
-    fn collide<const FORCED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T) {
-        let (rho, jx, jy) = moments(f);
-        let (ux, uy) = velocity::<T, FORCED>(rho, jx, jy, fx, fy);
-        let feq = equilibrium(rho, ux, uy);
+    fn relax<V: Lanes<T>, const FORCED: bool>(&self, f: &mut [V; Q], fx: T, fy: T) -> (V, V, V) {
+        let (rho, jx, jy) = lanes::moments::<T, V>(f);
+        let (ux, uy) = velocity::<T, V, FORCED>(rho, jx, jy, fx, fy);
+        let feq = lanes::equilibrium::<T, V>(rho, ux, uy);
         let h = T::from_f64(0.5);
-        let (wp, wm) = (self.omega_plus, self.omega_minus);
-        let s = if FORCED { guo_source(ux, uy, fx, fy) } else { [T::ZERO; Q] };
-        let (cp, cm) = (T::ONE - h * wp, T::ONE - h * wm);
-        f[0] = f[0] + wp * (feq[0] - f[0]) + if FORCED { cp * s[0] } else { T::ZERO };
+        let hv = V::splat(h);
+        let (wp, wm) = (V::splat(self.omega_plus), V::splat(self.omega_minus));
+        let nwp = V::splat(-self.omega_plus);
+        let (cp, cm) = (V::splat(T::ONE - h * self.omega_plus), V::splat(T::ONE - h * self.omega_minus));
+        let s = if FORCED { lanes::guo_source::<T, V>(ux, uy, fx, fy) } else { [rho; Q] };
+        f[0] = f[0] + wp * (feq[0] - f[0]);
+        if FORCED {
+            f[0] = f[0] + cp * s[0];
+        }
         for (i, j) in PAIRS {
-            let p = h * (f[i] + f[j] - feq[i] - feq[j]);
-            let m = h * (f[i] - f[j] - feq[i] + feq[j]);
-            let mut di = -wp * p - wm * m;
-            let mut dj = -wp * p + wm * m;
+            let p = hv * (f[i] + f[j] - feq[i] - feq[j]);
+            let m = hv * (f[i] - f[j] - feq[i] + feq[j]);
+            let mut di = nwp * p - wm * m;
+            let mut dj = nwp * p + wm * m;
             if FORCED {
-                let sp = h * (s[i] + s[j]);
-                let sm = h * (s[i] - s[j]);
-                di += cp * sp + cm * sm;
-                dj += cp * sp - cm * sm;
+                let sp = hv * (s[i] + s[j]);
+                let sm = hv * (s[i] - s[j]);
+                di = di + (cp * sp + cm * sm);
+                dj = dj + (cp * sp - cm * sm);
             }
-            f[i] += di;
-            f[j] += dj;
+            f[i] = f[i] + di;
+            f[j] = f[j] + dj;
         }
         (rho, ux, uy)
     }
 }
+
+collide_by_relax!(Trt);
 
 /// Multiple relaxation times in Lallemand & Luo's (2000) moment basis
 /// (ρ, e, ε, j_x, q_x, j_y, q_y, p_xx, p_xy). The shear rates are 1/τ; `s_q` follows from the
@@ -128,14 +183,14 @@ impl<T: Real> Mrt<T> {
     }
 }
 
-impl<T: Real> Collide<T> for Mrt<T> {
+impl<T: Real> Mrt<T> {
     #[inline(always)]
-    fn collide<const FORCED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T) {
-        let (rho, jx, jy) = moments(f);
-        let (ux, uy) = velocity::<T, FORCED>(rho, jx, jy, fx, fy);
-        let c2 = T::from_f64(2.0);
-        let c3 = T::from_f64(3.0);
-        let c4 = T::from_f64(4.0);
+    fn relax<V: Lanes<T>, const FORCED: bool>(&self, f: &mut [V; Q], fx: T, fy: T) -> (V, V, V) {
+        let (rho, jx, jy) = lanes::moments::<T, V>(f);
+        let (ux, uy) = velocity::<T, V, FORCED>(rho, jx, jy, fx, fy);
+        let c = |x: f64| V::splat(T::from_f64(x));
+        let (c2, c3, c4) = (c(2.0), c(3.0), c(4.0));
+        let one = c(1.0);
         let h = T::from_f64(0.5);
         let sa = f[1] + f[2] + f[3] + f[4];
         let sd = f[5] + f[6] + f[7] + f[8];
@@ -148,55 +203,67 @@ impl<T: Real> Collide<T> for Mrt<T> {
 
         let u2 = ux * ux + uy * uy;
         let e_eq = rho * (c3 * u2 - c2);
-        let eps_eq = rho * (T::ONE - c3 * u2);
+        let eps_eq = rho * (one - c3 * u2);
         let qx_eq = -rho * ux;
         let qy_eq = -rho * uy;
         let pxx_eq = rho * (ux * ux - uy * uy);
         let pxy_eq = rho * ux * uy;
 
-        let mut de = -self.s_e * (e - e_eq);
-        let mut deps = -self.s_eps * (eps - eps_eq);
-        let mut dqx = -self.s_q * (qx - qx_eq);
-        let mut dqy = -self.s_q * (qy - qy_eq);
-        let mut dpxx = -self.s_nu * (pxx - pxx_eq);
-        let mut dpxy = -self.s_nu * (pxy - pxy_eq);
-        let (mut djx, mut djy) = (T::ZERO, T::ZERO);
+        let mut de = V::splat(-self.s_e) * (e - e_eq);
+        let mut deps = V::splat(-self.s_eps) * (eps - eps_eq);
+        let mut dqx = V::splat(-self.s_q) * (qx - qx_eq);
+        let mut dqy = V::splat(-self.s_q) * (qy - qy_eq);
+        let mut dpxx = V::splat(-self.s_nu) * (pxx - pxx_eq);
+        let mut dpxy = V::splat(-self.s_nu) * (pxy - pxy_eq);
         if FORCED {
             // Moments of the Guo source, each relaxed by (1 − s_k/2); the momentum gains F.
-            let uf = ux * fx + uy * fy;
+            let uf = ux * V::splat(fx) + uy * V::splat(fy);
             let c6 = T::from_f64(6.0);
-            de += (T::ONE - h * self.s_e) * c6 * uf;
-            deps -= (T::ONE - h * self.s_eps) * c6 * uf;
-            dqx -= (T::ONE - h * self.s_q) * fx;
-            dqy -= (T::ONE - h * self.s_q) * fy;
-            dpxx += (T::ONE - h * self.s_nu) * c2 * (ux * fx - uy * fy);
-            dpxy += (T::ONE - h * self.s_nu) * (ux * fy + uy * fx);
-            djx = fx;
-            djy = fy;
+            let two = T::from_f64(2.0);
+            de = de + V::splat((T::ONE - h * self.s_e) * c6) * uf;
+            deps = deps - V::splat((T::ONE - h * self.s_eps) * c6) * uf;
+            dqx = dqx - V::splat((T::ONE - h * self.s_q) * fx);
+            dqy = dqy - V::splat((T::ONE - h * self.s_q) * fy);
+            dpxx = dpxx + V::splat((T::ONE - h * self.s_nu) * two) * (ux * V::splat(fx) - uy * V::splat(fy));
+            dpxy = dpxy + V::splat(T::ONE - h * self.s_nu) * (ux * V::splat(fy) + uy * V::splat(fx));
         }
         // Back to populations with M⁻¹ = Mᵀ D⁻¹, D = diag(9, 36, 36, 6, 12, 6, 12, 4, 4).
-        let a = de / T::from_f64(36.0);
-        let b = deps / T::from_f64(36.0);
-        let cx = djx / T::from_f64(6.0);
-        let cy = djy / T::from_f64(6.0);
-        let dx = dqx / T::from_f64(12.0);
-        let dy = dqy / T::from_f64(12.0);
+        let a = de / c(36.0);
+        let b = deps / c(36.0);
+        let dx = dqx / c(12.0);
+        let dy = dqy / c(12.0);
         let p = dpxx / c4;
         let q = dpxy / c4;
         let axis = -a - c2 * b;
         let diag = c2 * a + b;
-        f[0] += c4 * (b - a);
-        f[1] += axis + cx - c2 * dx + p;
-        f[2] += axis + cy - c2 * dy - p;
-        f[3] += axis - cx + c2 * dx + p;
-        f[4] += axis - cy + c2 * dy - p;
-        f[5] += diag + cx + dx + cy + dy + q;
-        f[6] += diag - cx - dx + cy + dy - q;
-        f[7] += diag - cx - dx - cy - dy + q;
-        f[8] += diag + cx + dx - cy - dy - q;
+        f[0] = f[0] + c4 * (b - a);
+        if FORCED {
+            let cx = V::splat(fx / T::from_f64(6.0));
+            let cy = V::splat(fy / T::from_f64(6.0));
+            f[1] = f[1] + (axis + cx - c2 * dx + p);
+            f[2] = f[2] + (axis + cy - c2 * dy - p);
+            f[3] = f[3] + (axis - cx + c2 * dx + p);
+            f[4] = f[4] + (axis - cy + c2 * dy - p);
+            f[5] = f[5] + (diag + cx + dx + cy + dy + q);
+            f[6] = f[6] + (diag - cx - dx + cy + dy - q);
+            f[7] = f[7] + (diag - cx - dx - cy - dy + q);
+            f[8] = f[8] + (diag + cx + dx - cy - dy - q);
+        } else {
+            // Without a force the momentum terms are zeros, which leave each sum unchanged.
+            f[1] = f[1] + (axis - c2 * dx + p);
+            f[2] = f[2] + (axis - c2 * dy - p);
+            f[3] = f[3] + (axis + c2 * dx + p);
+            f[4] = f[4] + (axis + c2 * dy - p);
+            f[5] = f[5] + (diag + dx + dy + q);
+            f[6] = f[6] + (diag - dx + dy - q);
+            f[7] = f[7] + (diag - dx - dy + q);
+            f[8] = f[8] + (diag + dx - dy - q);
+        }
         (rho, ux, uy)
     }
 }
+
+collide_by_relax!(Mrt);
 
 /// The operator a scene selects, dispatched once per step (never per node).
 #[derive(Clone, Copy, Debug)]
@@ -239,7 +306,7 @@ impl<T: Real> CollisionOperator<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lattice::{moments, E};
+    use crate::lattice::{equilibrium, moments, E};
 
     fn sample() -> [f64; Q] {
         let mut f = equilibrium(1.02, 0.04, -0.03);
@@ -314,6 +381,75 @@ mod tests {
             op.collide_node(&mut g, None);
             let (r2, jx2, jy2) = moments(&g);
             assert!((r2 - r0).abs() < 1e-15 && (jx2 - jx0).abs() < 1e-15 && (jy2 - jy0).abs() < 1e-15);
+        }
+    }
+
+    /// BGK and TRT as textbook formulas over [`crate::lattice::equilibrium`] and
+    /// [`crate::fluid::forcing::guo_source`] (the form the operators had before they were
+    /// written over lanes).
+    fn textbook<T: Real>(f: &mut [T; Q], wp: T, wm: Option<T>, force: Option<(T, T)>) {
+        let (rho, jx, jy) = moments(f);
+        let h = T::from_f64(0.5);
+        let (fx, fy) = force.unwrap_or((T::ZERO, T::ZERO));
+        let (ux, uy) = if force.is_some() { ((jx + h * fx) / rho, (jy + h * fy) / rho) } else { (jx / rho, jy / rho) };
+        let feq = equilibrium(rho, ux, uy);
+        let s = if force.is_some() { crate::fluid::forcing::guo_source(ux, uy, fx, fy) } else { [T::ZERO; Q] };
+        let wm = wm.unwrap_or(wp);
+        let (cp, cm) = (T::ONE - h * wp, T::ONE - h * wm);
+        let g = *f;
+        for i in 0..Q {
+            let j = crate::lattice::OPP[i];
+            let p = h * (g[i] + g[j] - feq[i] - feq[j]);
+            let m = h * (g[i] - g[j] - feq[i] + feq[j]);
+            f[i] = g[i] - wp * p - wm * m + cp * h * (s[i] + s[j]) + cm * h * (s[i] - s[j]);
+        }
+    }
+
+    #[test]
+    fn bgk_and_trt_match_the_textbook_formulas_to_round_off() {
+        // The lane form keeps the roundings of the textbook BGK exactly; the textbook TRT
+        // above sums its terms in another order, so a few ulps are allowed there.
+        let tau = 0.7;
+        let trt = Trt::<f64>::new(tau, 3.0 / 16.0);
+        let bgk = Bgk::<f64>::new(tau);
+        for k in 0..200 {
+            let t = k as f64 * 0.618;
+            let mut f0 = equilibrium(1.0 + 0.05 * t.sin(), 0.1 * (2.0 * t).cos(), 0.08 * (3.0 * t).sin());
+            for (i, v) in f0.iter_mut().enumerate() {
+                *v += 1e-3 * ((i as f64 + t) * 1.7).sin();
+            }
+            for force in [None, Some((2e-5, -1e-5))] {
+                let (mut a, mut b) = (f0, f0);
+                match force {
+                    Some((fx, fy)) => bgk.collide::<true>(&mut a, fx, fy),
+                    None => bgk.collide::<false>(&mut a, 0.0, 0.0),
+                };
+                // BGK in the textbook's own order.
+                let (rho, jx, jy) = moments(&b);
+                let (fx, fy) = force.unwrap_or((0.0, 0.0));
+                let (ux, uy) = if force.is_some() {
+                    ((jx + 0.5 * fx) * (1.0 / rho), (jy + 0.5 * fy) * (1.0 / rho))
+                } else {
+                    (jx * (1.0 / rho), jy * (1.0 / rho))
+                };
+                let feq = equilibrium(rho, ux, uy);
+                let s = crate::fluid::forcing::guo_source(ux, uy, fx, fy);
+                let w = bgk.omega;
+                for i in 0..Q {
+                    b[i] = b[i] + w * (feq[i] - b[i]);
+                    if force.is_some() {
+                        b[i] += (1.0 - 0.5 * w) * s[i];
+                    }
+                }
+                assert!((0..Q).all(|i| a[i].to_bits() == b[i].to_bits()), "BGK {force:?}");
+                let (mut c, mut d) = (f0, f0);
+                match force {
+                    Some((fx, fy)) => trt.collide::<true>(&mut c, fx, fy),
+                    None => trt.collide::<false>(&mut c, 0.0, 0.0),
+                };
+                textbook(&mut d, trt.omega_plus, Some(trt.omega_minus), force);
+                assert!(max_diff(&c, &d) < 1e-16, "TRT {force:?}: {}", max_diff(&c, &d));
+            }
         }
     }
 

@@ -7,6 +7,7 @@ pub mod curved;
 pub mod domain;
 pub mod forcing;
 pub mod kbc;
+pub mod lanes;
 pub mod layout;
 pub mod link_plan;
 pub mod momentum_exchange;

@@ -6,9 +6,12 @@
 //! node-by-node kernel; the record is the performance section of `reports/README.md`):
 //! - Nodes go in blocks of one vector register per population (8 f64 or 16 f32 with AVX-512,
 //!   4 or 8 with AVX2, 4 f32 with SSE2): the nine pulled populations of a block are copied into
-//!   a local `[[T; W]; Q]`, the operator runs lane by lane on those locals, and the block is
-//!   written back. Locals cannot alias the buffers, so LLVM vectorises the collision; a
-//!   node-by-node loop over raw pointers stays scalar. Blocks of two registers per population
+//!   local [`Pack`]s and BGK, TRT and MRT run on them with one vector operation per arithmetic
+//!   step ([`super::lanes`]); other operators go lane by lane on the same locals. Locals cannot
+//!   alias the buffers, so LLVM keeps them in registers; a node-by-node loop over raw pointers
+//!   stays scalar. A block writes its populations itself (returning them as an array cost a
+//!   `memcpy` per block), and a row's last block overlaps the previous one instead of leaving
+//!   a scalar remainder. Blocks of two registers per population
 //!   spill (AVX2 f64 with 8 lanes ran at 2/3 the speed of 4 lanes). The baseline f64 instance
 //!   stays node by node, where LLVM's own packing was the fastest.
 //! - The kernel is compiled for AVX-512, AVX2 + FMA and the baseline instruction set, chosen
@@ -22,6 +25,7 @@
 //!   is bounds-checked inside a step.
 
 use super::collision::Collide;
+use super::lanes::Pack;
 use super::layout::Layout;
 use crate::lattice::{CS2, E, Q};
 use crate::real::Real;
@@ -225,6 +229,16 @@ struct Kernel<T> {
     fy: T,
 }
 
+/// Where a block's nine populations go.
+#[derive(Clone, Copy)]
+enum Sink<T> {
+    /// Population i to `ptr + i·stride`, ordinary stores.
+    Store(*mut T, usize),
+    /// The block completes line i: streamed to `ptr + i·plane` after the L − W values at
+    /// `head + i·L`.
+    Stream(*mut T, usize, *const T),
+}
+
 // The ISA codes of the const parameter below.
 const BASE: u8 = 0;
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
@@ -310,12 +324,16 @@ impl<T: Real> Kernel<T> {
         first
     }
 
-    /// One interior row, in blocks of W nodes (one vector register per population), with
-    /// single nodes at its ends; false when a node in it is bad.
+    /// One interior row in blocks of W nodes (one vector register per population); false when
+    /// a node in it is bad. A row of at least W nodes has no scalar remainder: its last block
+    /// ends at the row's end and recomputes nodes the previous block wrote, with the same
+    /// values (a pull step reads only the source buffer), so short rows such as the 30
+    /// interior columns of a settling channel run at full width.
     ///
-    /// With non-temporal stores, blocks start at a cache-line boundary of the destination and
-    /// are gathered into whole lines (L nodes) before they are streamed: streaming half lines
-    /// of nine planes in turn was 3× slower than ordinary stores.
+    /// With non-temporal stores, lines of L nodes start at a cache-line boundary of the
+    /// destination and each population's line is streamed whole as soon as its last block is
+    /// computed: the first blocks wait in `line`, the last is streamed from its registers
+    /// (streaming half lines of nine planes in turn was 3× slower than ordinary stores).
     #[inline(always)]
     unsafe fn row<C: Collide<T>, const FORCED: bool, const ISA: u8, const NT: bool, const L: usize, const W: usize>(
         &self,
@@ -325,77 +343,95 @@ impl<T: Real> Kernel<T> {
         debug_assert!(L == lanes::<T>() && L.is_multiple_of(W));
         let start = self.layout.node(0, y as isize);
         let end = start + self.layout.nx();
-        let plane = self.layout.plane();
+        if end - start < W {
+            let mut ok = true;
+            for n in start..end {
+                ok &= self.node::<C, FORCED>(op, n);
+            }
+            return ok;
+        }
+        // The divergence test, lane by lane over the row: no branch per node.
+        let mut good = [true; W];
         let mut n = start;
-        let mut ok = true;
         if NT {
             // All planes share the alignment of their start, so one prologue serves nine.
-            while n < end && !(self.dst.0.add(n) as usize).is_multiple_of(BLOCK_BYTES) {
-                ok &= self.node::<C, FORCED>(op, n);
-                n += 1;
-            }
+            let off = (self.dst.0.add(start) as usize % BLOCK_BYTES) / std::mem::size_of::<T>();
+            let aligned = if off == 0 { start } else { (start + L - off).min(end) };
+            self.cover::<C, FORCED, ISA, L, W>(op, start, aligned, start..end, &mut good);
+            n = aligned;
             let lines_end = n + (end - n) / L * L;
+            let plane = self.layout.plane();
             let mut line = [[T::ZERO; L]; Q];
-            let mut fill = 0;
+            let head = line.as_mut_ptr().cast::<T>();
             while n < lines_end {
-                let (out, good) = self.block::<C, FORCED, W>(op, n);
-                ok &= good;
-                for (li, oi) in line.iter_mut().zip(&out) {
-                    // SAFETY: fill + W ≤ L, since fill steps by W from 0 and is reset at L.
-                    li.as_mut_ptr().add(fill).cast::<[T; W]>().write_unaligned(*oi);
+                for r in 0..L / W - 1 {
+                    // Into the line buffer: population i at head + i·L + r·W, (r + 1)·W ≤ L − W.
+                    self.block::<C, FORCED, ISA, L, W>(op, n + r * W, &mut good, Sink::Store(head.add(r * W), L));
                 }
-                fill += W;
-                n += W;
-                if fill == L {
-                    for (i, li) in line.iter().enumerate() {
-                        stream_line::<T, ISA, L>(self.dst.0.add(i * plane + n - L), li);
-                    }
-                    fill = 0;
-                }
+                let to = self.dst.0.add(n);
+                self.block::<C, FORCED, ISA, L, W>(op, n + L - W, &mut good, Sink::Stream(to, plane, head));
+                n += L;
             }
         }
-        while n + W <= end {
-            let (out, good) = self.block::<C, FORCED, W>(op, n);
-            ok &= good;
-            for (i, oi) in out.iter().enumerate() {
-                self.dst.0.add(i * plane + n).cast::<[T; W]>().write_unaligned(*oi);
-            }
-            n += W;
-        }
-        while n < end {
-            ok &= self.node::<C, FORCED>(op, n);
-            n += 1;
-        }
-        ok
+        self.cover::<C, FORCED, ISA, L, W>(op, n, end, start..end, &mut good);
+        good.iter().fold(true, |a, &b| a & b)
     }
 
-    /// Nodes n .. n + W pulled and collided: their new populations, and whether all are good.
+    /// Nodes lo .. hi of a row `row` (at least W nodes long) in blocks of W with ordinary
+    /// stores, the last block shifted back to end at `hi` (or forward to start at the row's
+    /// start) rather than leaving a remainder.
     #[inline(always)]
-    unsafe fn block<C: Collide<T>, const FORCED: bool, const W: usize>(&self, op: &C, n: usize) -> ([[T; W]; Q], bool) {
+    unsafe fn cover<C: Collide<T>, const FORCED: bool, const ISA: u8, const L: usize, const W: usize>(
+        &self,
+        op: &C,
+        lo: usize,
+        hi: usize,
+        row: std::ops::Range<usize>,
+        good: &mut [bool; W],
+    ) {
+        let plane = self.layout.plane();
+        let mut n = lo;
+        while n < hi {
+            let b = n.min(hi.saturating_sub(W)).max(row.start).min(row.end - W);
+            self.block::<C, FORCED, ISA, L, W>(op, b, good, Sink::Store(self.dst.0.add(b), plane));
+            n = b + W;
+        }
+    }
+
+    /// Nodes n .. n + W pulled, collided and written to `sink`; `good` lane k turns false when
+    /// node n + k is bad. The populations never leave registers as an array (returning them
+    /// made LLVM copy 288 bytes per block through `memcpy`).
+    #[inline(always)]
+    unsafe fn block<C: Collide<T>, const FORCED: bool, const ISA: u8, const L: usize, const W: usize>(
+        &self,
+        op: &C,
+        n: usize,
+        good: &mut [bool; W],
+        sink: Sink<T>,
+    ) {
         let src = self.src.0 as *const T;
-        let mut f = [[T::ZERO; W]; Q];
+        let mut f = [Pack([T::ZERO; W]); Q];
         for (i, fi) in f.iter_mut().enumerate() {
-            let p = src.offset(n as isize + self.offsets[i]);
-            for (k, v) in fi.iter_mut().enumerate() {
-                *v = *p.add(k);
-            }
+            fi.0 = src.offset(n as isize + self.offsets[i]).cast::<[T; W]>().read_unaligned();
         }
+        let (rho, u2) = op.collide_block::<W, FORCED>(&mut f, self.fx, self.fy);
         let cs2 = T::from_f64(CS2);
-        let mut out = [[T::ZERO; W]; Q];
-        let mut good = [false; W];
-        for k in 0..W {
-            let mut g = [T::ZERO; Q];
-            for i in 0..Q {
-                g[i] = f[i][k];
+        for (k, g) in good.iter_mut().enumerate() {
+            // Written with `&` so the test adds no branch; NaN fails both comparisons.
+            *g &= (rho.0[k] > T::ZERO) & (u2.0[k] < cs2);
+        }
+        match sink {
+            Sink::Store(to, stride) => {
+                for (i, fi) in f.iter().enumerate() {
+                    to.add(i * stride).cast::<[T; W]>().write_unaligned(fi.0);
+                }
             }
-            let (rho, ux, uy) = op.collide::<FORCED>(&mut g, self.fx, self.fy);
-            // Written with `&` so the check adds no branch; NaN fails both comparisons.
-            good[k] = (rho > T::ZERO) & (ux * ux + uy * uy < cs2);
-            for i in 0..Q {
-                out[i][k] = g[i];
+            Sink::Stream(to, plane, head) => {
+                for (i, fi) in f.iter().enumerate() {
+                    stream_line::<T, ISA, L, W>(to.add(i * plane), head.add(i * L), &fi.0);
+                }
             }
         }
-        (out, good.iter().fold(true, |a, &b| a & b))
     }
 
     /// One row node by node, with ordinary stores: the baseline f64 instance, where LLVM's own
@@ -428,31 +464,37 @@ impl<T: Real> Kernel<T> {
     }
 }
 
-/// Writes one cache line (`L` values, `p` aligned to 64 bytes) with non-temporal stores.
+/// Writes one cache line (`p` aligned to 64 bytes) with non-temporal stores: the first L − W
+/// values from `head` (L values readable), the last W from `last`, one register (W values) at a time.
 #[inline(always)]
 #[allow(unused_variables)]
-unsafe fn stream_line<T: Real, const ISA: u8, const L: usize>(p: *mut T, v: &[T; L]) {
+unsafe fn stream_line<T: Real, const ISA: u8, const L: usize, const W: usize>(
+    p: *mut T,
+    head: *const T,
+    last: &[T; W],
+) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::*;
-        let bytes = L * std::mem::size_of::<T>();
-        let from = v.as_ptr() as *const u8;
-        let to = p as *mut u8;
-        if ISA == AVX512 && bytes == 64 {
-            _mm512_stream_si512(to as *mut __m512i, _mm512_loadu_si512(from as *const __m512i));
-        } else if ISA == AVX2 || ISA == AVX512 {
-            for c in 0..bytes / 32 {
-                _mm256_stream_si256((to as *mut __m256i).add(c), _mm256_loadu_si256((from as *const __m256i).add(c)));
-            }
-        } else {
-            for c in 0..bytes / 16 {
-                _mm_stream_si128((to as *mut __m128i).add(c), _mm_loadu_si128((from as *const __m128i).add(c)));
+        let bytes = W * std::mem::size_of::<T>();
+        let regs = L / W;
+        for r in 0..regs {
+            let from = if r + 1 == regs { last.as_ptr() } else { head.add(r * W) } as *const u8;
+            let to = p.add(r * W) as *mut u8;
+            if ISA == AVX512 && bytes == 64 {
+                _mm512_stream_si512(to as *mut __m512i, _mm512_loadu_si512(from as *const __m512i));
+            } else if (ISA == AVX2 || ISA == AVX512) && bytes == 32 {
+                _mm256_stream_si256(to as *mut __m256i, _mm256_loadu_si256(from as *const __m256i));
+            } else {
+                for c in 0..bytes / 16 {
+                    _mm_stream_si128((to as *mut __m128i).add(c), _mm_loadu_si128((from as *const __m128i).add(c)));
+                }
             }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    for (k, x) in v.iter().enumerate() {
-        *p.add(k) = *x;
+    for k in 0..L {
+        *p.add(k) = if k + W >= L { last[k + W - L] } else { *head.add(k) };
     }
 }
 

@@ -1,0 +1,259 @@
+//! Lane-parallel arithmetic for the bulk kernel: [`Pack`] holds one population of `W`
+//! neighbouring nodes and every operation is lane by lane, so the collision written once over
+//! [`Lanes`] runs on one node (`T` itself) or on a vector register of nodes (`Pack<T, W>`),
+//! which LLVM compiles to one vector instruction per operation.
+//!
+//! The moments, the equilibrium and the Guo source here are the textbook formulas of
+//! [`crate::lattice`] and [`super::forcing`] evaluated with the same roundings (the tests
+//! check bitwise equality), but without the products by the zero components of e_i and with
+//! the terms an opposite pair shares computed once: e_ī·u = −e_i·u exactly, so 3 e_i·u and
+//! 4.5 (e_i·u)² serve both (about 40 fewer operations per node).
+
+use crate::lattice::{Q, W};
+use crate::real::Real;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A number type the collision can run on: one node (`T`) or `W` nodes ([`Pack`]).
+pub trait Lanes<T>:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+{
+    /// Every lane set to `v`.
+    fn splat(v: T) -> Self;
+}
+
+impl<T: Real> Lanes<T> for T {
+    #[inline(always)]
+    fn splat(v: T) -> Self {
+        v
+    }
+}
+
+/// One population of `W` consecutive nodes (lattice units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
+pub struct Pack<T, const W: usize>(pub [T; W]);
+
+macro_rules! lanewise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<T: Real, const W: usize> $tr for Pack<T, W> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                let mut r = self.0;
+                for k in 0..W {
+                    r[k] = self.0[k] $op o.0[k];
+                }
+                Pack(r)
+            }
+        }
+    };
+}
+lanewise!(Add, add, +);
+lanewise!(Sub, sub, -);
+lanewise!(Mul, mul, *);
+lanewise!(Div, div, /);
+
+impl<T: Real, const W: usize> Neg for Pack<T, W> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Pack(self.0.map(|x| -x))
+    }
+}
+
+impl<T: Real, const W: usize> Lanes<T> for Pack<T, W> {
+    #[inline(always)]
+    fn splat(v: T) -> Self {
+        Pack([v; W])
+    }
+}
+
+/// Density and momentum Σf_i, Σf_i e_i (as [`crate::lattice::moments`]).
+#[inline(always)]
+pub fn moments<T, V: Lanes<T>>(f: &[V; Q]) -> (V, V, V) {
+    let rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8];
+    let jx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
+    let jy = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
+    (rho, jx, jy)
+}
+
+/// The second-order equilibrium, bitwise as [`crate::lattice::equilibrium`] for finite (ρ, u):
+/// f_i^eq = (w_i ρ)(((1 + 3 e_i·u) + 4.5 (e_i·u)²) − 1.5 u²).
+#[inline(always)]
+pub fn equilibrium<T: Real, V: Lanes<T>>(rho: V, ux: V, uy: V) -> [V; Q] {
+    let eq = Equilibrium::<T, V>::new(rho, ux, uy);
+    let mut feq = [eq.rest(); Q];
+    for (k, (i, j)) in PAIRS.into_iter().enumerate() {
+        (feq[i], feq[j]) = eq.pair(k);
+    }
+    feq
+}
+
+/// The opposite pairs (i, ī), axes first.
+pub const PAIRS: [(usize, usize); 4] = [(1, 3), (2, 4), (5, 7), (6, 8)];
+
+/// The equilibrium's node-wide terms, from which [`Equilibrium::pair`] gives one opposite
+/// pair at a time: an operator that relaxes pair by pair keeps fewer values live (with nine
+/// f_i and nine f_i^eq at once, AVX2's 16 registers spilled about 70 moves per block).
+#[derive(Clone, Copy)]
+pub struct Equilibrium<T, V> {
+    ux: V,
+    uy: V,
+    usq: V,
+    wr0: V,
+    wr1: V,
+    wr5: V,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: Real, V: Lanes<T>> Equilibrium<T, V> {
+    #[inline(always)]
+    pub fn new(rho: V, ux: V, uy: V) -> Self {
+        let c = |x: f64| V::splat(T::from_f64(x));
+        let usq = c(1.5) * (ux * ux + uy * uy);
+        Self { ux, uy, usq, wr0: c(W[0]) * rho, wr1: c(W[1]) * rho, wr5: c(W[5]) * rho, _t: std::marker::PhantomData }
+    }
+
+    /// f_0^eq (1 + 3·0 + 4.5·0·0 is exactly 1).
+    #[inline(always)]
+    pub fn rest(&self) -> V {
+        self.wr0 * (V::splat(T::ONE) - self.usq)
+    }
+
+    /// (f_i^eq, f_ī^eq) of `PAIRS[k]`.
+    #[inline(always)]
+    pub fn pair(&self, k: usize) -> (V, V) {
+        let c = |x: f64| V::splat(T::from_f64(x));
+        let one = V::splat(T::ONE);
+        let (eu, wr) = match k {
+            0 => (self.ux, self.wr1),
+            1 => (self.uy, self.wr1),
+            2 => (self.ux + self.uy, self.wr5),
+            _ => (self.uy - self.ux, self.wr5),
+        };
+        let a = c(3.0) * eu;
+        let b = c(4.5) * eu * eu;
+        (wr * (one + a + b - self.usq), wr * (one - a + b - self.usq))
+    }
+}
+
+/// The Guo source S_i = w_i [3 (e_i·F − u·F) + 9 (e_i·u)(e_i·F)], bitwise as
+/// [`super::forcing::guo_source`] for finite u.
+#[inline(always)]
+pub fn guo_source<T: Real, V: Lanes<T>>(ux: V, uy: V, fx: T, fy: T) -> [V; Q] {
+    let g = GuoSource::<T, V>::new(ux, uy, fx, fy);
+    let mut s = [g.rest(); Q];
+    for (k, (i, j)) in PAIRS.into_iter().enumerate() {
+        (s[i], s[j]) = g.pair(k);
+    }
+    s
+}
+
+/// The Guo source one opposite pair at a time (as [`Equilibrium`]); F is uniform, so e_i·F
+/// is computed once per step.
+#[derive(Clone, Copy)]
+pub struct GuoSource<T, V> {
+    ux: V,
+    uy: V,
+    uf: V,
+    ef: [T; Q],
+}
+
+impl<T: Real, V: Lanes<T>> GuoSource<T, V> {
+    #[inline(always)]
+    pub fn new(ux: V, uy: V, fx: T, fy: T) -> Self {
+        let e = crate::lattice::E;
+        let ef = std::array::from_fn(|i| T::from_f64(e[i][0] as f64) * fx + T::from_f64(e[i][1] as f64) * fy);
+        Self { ux, uy, uf: ux * V::splat(fx) + uy * V::splat(fy), ef }
+    }
+
+    /// S_0: 9 (e_0·u)(e_0·F) is a signed zero, which leaves the sum unchanged.
+    #[inline(always)]
+    pub fn rest(&self) -> V {
+        let c = |x: f64| V::splat(T::from_f64(x));
+        c(W[0]) * (c(3.0) * (V::splat(self.ef[0]) - self.uf))
+    }
+
+    /// (S_i, S_ī) of `PAIRS[k]`.
+    #[inline(always)]
+    pub fn pair(&self, k: usize) -> (V, V) {
+        let c = |x: f64| V::splat(T::from_f64(x));
+        let (i, j) = PAIRS[k];
+        let eu = match k {
+            0 => self.ux,
+            1 => self.uy,
+            2 => self.ux + self.uy,
+            _ => self.uy - self.ux,
+        };
+        // (9 (−e·u))(−e·F) = (9 e·u)(e·F) exactly.
+        let t = c(9.0) * eu * V::splat(self.ef[i]);
+        let si = c(W[i]) * (c(3.0) * (V::splat(self.ef[i]) - self.uf) + t);
+        let sj = c(W[j]) * (c(3.0) * (V::splat(self.ef[j]) - self.uf) + t);
+        (si, sj)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::forcing;
+    use crate::lattice;
+
+    fn same<T: Real>(a: &[T; Q], b: &[T; Q]) -> bool {
+        a.iter().zip(b).all(|(x, y)| x.to_f64().to_bits() == y.to_f64().to_bits())
+    }
+
+    /// States from rest to near the sound speed, with every sign combination.
+    fn states() -> Vec<(f64, f64, f64)> {
+        let mut v = Vec::new();
+        for k in 0..400 {
+            let t = k as f64 * 0.7548776662;
+            let rho = 0.9 + 0.2 * (t * 1.3).sin().abs();
+            let ux = 0.3 * (t * 2.1).sin() * (t * 0.37).cos();
+            let uy = 0.3 * (t * 1.7).cos() * (t * 0.23).sin();
+            v.push((rho, ux, uy));
+        }
+        v.extend([(1.0, 0.0, 0.0), (1.0, 0.1, 0.0), (1.0, 0.0, -0.1), (1.0, 0.05, 0.05), (1.0, -0.05, 0.05)]);
+        v
+    }
+
+    fn check<T: Real>() {
+        let t = T::from_f64;
+        for (rho, ux, uy) in states() {
+            let (rho, ux, uy) = (t(rho), t(ux), t(uy));
+            assert!(
+                same(&equilibrium::<T, T>(rho, ux, uy), &lattice::equilibrium(rho, ux, uy)),
+                "{rho:?} {ux:?} {uy:?}"
+            );
+            for (fx, fy) in [(1e-5, -2e-5), (3e-4, 0.0), (0.0, -1e-6), (0.0, 0.0)] {
+                let (fx, fy) = (t(fx), t(fy));
+                let a = guo_source::<T, T>(ux, uy, fx, fy);
+                let b = forcing::guo_source(ux, uy, fx, fy);
+                // Equal values; a zero source may differ in its sign only.
+                assert!(a.iter().zip(&b).all(|(x, y)| x.to_f64() == y.to_f64()), "{ux:?} {uy:?} {fx:?} {fy:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn equilibrium_and_guo_source_round_exactly_as_the_textbook_formulas() {
+        check::<f64>();
+        check::<f32>();
+    }
+
+    #[test]
+    #[allow(clippy::needless_range_loop)] // lane k of every population
+    fn a_pack_computes_what_its_lanes_compute() {
+        let f: [[f64; 4]; Q] = std::array::from_fn(|i| std::array::from_fn(|k| 0.1 + 0.01 * (i * 4 + k) as f64));
+        let packs: [Pack<f64, 4>; Q] = f.map(Pack);
+        let (r, jx, jy) = moments::<f64, _>(&packs);
+        let feq = equilibrium::<f64, _>(r, jx / r, jy / r);
+        for k in 0..4 {
+            let g: [f64; Q] = std::array::from_fn(|i| f[i][k]);
+            let (rk, jxk, jyk) = lattice::moments(&g);
+            assert_eq!((r.0[k], jx.0[k], jy.0[k]), (rk, jxk, jyk));
+            let e = lattice::equilibrium(rk, jxk / rk, jyk / rk);
+            assert!((0..Q).all(|i| feq[i].0[k].to_bits() == e[i].to_bits()));
+        }
+    }
+}
