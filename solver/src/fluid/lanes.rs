@@ -7,7 +7,7 @@
 //! [`crate::lattice`] and [`super::forcing`] evaluated with the same roundings (the tests
 //! check bitwise equality), but without the products by the zero components of e_i and with
 //! the terms an opposite pair shares computed once: e_ī·u = −e_i·u exactly, so 3 e_i·u and
-//! 4.5 (e_i·u)² serve both (about 40 fewer operations per node).
+//! 4.5 (e_i·u)² serve both (about 40 fewer vector operations per block).
 
 use crate::lattice::{Q, W};
 use crate::real::Real;
@@ -93,8 +93,8 @@ pub fn equilibrium<T: Real, V: Lanes<T>>(rho: V, ux: V, uy: V) -> [V; Q] {
 pub const PAIRS: [(usize, usize); 4] = [(1, 3), (2, 4), (5, 7), (6, 8)];
 
 /// The equilibrium's node-wide terms, from which [`Equilibrium::pair`] gives one opposite
-/// pair at a time: an operator that relaxes pair by pair keeps fewer values live (with nine
-/// f_i and nine f_i^eq at once, AVX2's 16 registers spilled about 70 moves per block).
+/// pair at a time. (Relaxing pair by pair from this, to keep fewer registers live, measured
+/// more instructions per update than relaxing from the whole [`equilibrium`] array.)
 #[derive(Clone, Copy)]
 pub struct Equilibrium<T, V> {
     ux: V,
