@@ -77,6 +77,10 @@ fn quick_accuracy_study_runs_fits_and_writes_its_report() {
     // The full text is its own page; the README section is its first paragraph and a link.
     let page = std::fs::read_to_string(out.join(STUDY_DIR).join("accuracy.md")).expect("page");
     assert!(page.contains("cheapest configuration") && page.contains("a·Δxᵖ + b·Ma²"));
+    // Every settling point keeps its signed error, and each family gets an order row.
+    let settling = study.points.iter().filter(|p| p.case == "settling-disc").count();
+    assert_eq!(study.settling.len(), settling);
+    assert!(!study.settling_orders.is_empty() && page.contains("observed order"));
     let section = std::fs::read_to_string(out.join("sections/study-accuracy.md")).expect("section");
     assert!(section.contains("(study/accuracy.md)"), "{section}");
     let _ = std::fs::remove_dir_all(&out);

@@ -153,6 +153,9 @@ pub struct AccuracyStudy {
     pub targets: Vec<TargetAnswer>,
     pub precision: Vec<PrecisionComparison>,
     pub floor_probe: Vec<FloorPoint>,
+    /// The settling-disc points with their signed errors, and each family's observed order.
+    pub settling: Vec<super::settling_disc::SettlingPoint>,
+    pub settling_orders: Vec<super::settling_disc::OrderFit>,
     /// Cases (or parts of them) the study could not run, and why.
     pub not_available: Vec<(String, String)>,
     pub notes: Vec<String>,
@@ -244,12 +247,15 @@ pub fn settling_matrix(fidelity: Fidelity) -> Vec<Config> {
         Fidelity::Default => (vec![8, 12, 16, 24, 32], OPERATORS.to_vec(), vec!["f64", "f32"]),
         Fidelity::Full => (vec![8, 12, 16, 24, 32, 48], OPERATORS.to_vec(), vec!["f64", "f32"]),
     };
+    // The two couplings' order fits (N = 16 … 48) need N = 48 at default fidelity too: TRT in f64.
+    let coupling_ns = if fidelity == Fidelity::Default { vec![8, 12, 16, 24, 32, 48] } else { ns.clone() };
     let scalings = [MachScaling::Acoustic { u: 0.01 }, MachScaling::Diffusive { u_ref: 0.02, n_ref: 8 }];
     let mut out = Vec::new();
     for &operator in &ops {
         for scaling in scalings {
             for &precision in &precisions {
-                for &n in &ns {
+                let coupling_family = operator == "trt" && precision == "f64";
+                for &n in if coupling_family { &coupling_ns } else { &ns } {
                     out.push(Config { n, operator, wall: "psm", precision, scaling });
                 }
             }
@@ -259,7 +265,7 @@ pub fn settling_matrix(fidelity: Fidelity) -> Vec<Config> {
     // the quick variant: `cargo test` time).
     if fidelity != Fidelity::Quick {
         for scaling in scalings {
-            for &n in &ns {
+            for &n in &coupling_ns {
                 out.push(Config { n, operator: "trt", wall: "me-linear", precision: "f64", scaling });
             }
         }
@@ -345,9 +351,38 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> AccuracyStudy {
         not_available.push(("cylinder-2d1".into(), "not in the quick variant (minutes per resolution)".into()));
     }
 
+    let settling_points = run_settling(fidelity, progress, &mut points, &mut not_available);
+    let mut study = analyse(fidelity, points, not_available);
+    study.settling_orders = super::settling_disc::orders(&settling_points);
+    study.settling = settling_points;
+    study.floor_probe = floor_probe(fidelity, progress);
+    study
+}
+
+/// The settling-disc part of the sweep on its own (analysed as the whole study is).
+pub fn run_settling_only(fidelity: Fidelity, progress: &dyn Fn(&str)) -> AccuracyStudy {
+    let (mut points, mut not_available) = (Vec::new(), Vec::new());
+    let settling_points = run_settling(fidelity, progress, &mut points, &mut not_available);
+    let mut study = analyse(fidelity, points, not_available);
+    study.settling_orders = super::settling_disc::orders(&settling_points);
+    study.settling = settling_points;
+    study
+}
+
+fn run_settling(
+    fidelity: Fidelity,
+    progress: &dyn Fn(&str),
+    points: &mut Vec<Point>,
+    not_available: &mut Vec<(String, String)>,
+) -> Vec<super::settling_disc::SettlingPoint> {
     let settling = settling_matrix(fidelity);
+    let mut settling_points = Vec::new();
     for (k, cfg) in settling.iter().enumerate() {
-        let r = families::settling_disc(cfg);
+        let run = super::settling_disc::settling_disc_run(cfg, families::SETTLING_DURATION);
+        if let Ok(r) = &run {
+            settling_points.push(super::settling_disc::SettlingPoint::new(cfg, r));
+        }
+        let r = run.map(|r| r.measurement);
         if let Err(e) = &r {
             if e.starts_with("reference missing") || e.starts_with("reference unreadable") {
                 not_available.push(("settling-disc".into(), e.clone()));
@@ -356,7 +391,7 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> AccuracyStudy {
         }
         report_progress(progress, "settling-disc", k, settling.len(), cfg, &r);
         push_point(
-            &mut points,
+            points,
             "settling-disc",
             "|U_t − U_t,FEM| / U_t,FEM (FEM group paper_single_disc, ν = 1.83e-4 m²/s)",
             *cfg,
@@ -364,9 +399,7 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> AccuracyStudy {
         );
     }
 
-    let mut study = analyse(fidelity, points, not_available);
-    study.floor_probe = floor_probe(fidelity, progress);
-    study
+    settling_points
 }
 
 fn report_progress(
@@ -519,7 +552,7 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
             "taylor-green: doubly periodic vortex, Re = U₀N/ν = {TG_REYNOLDS}, one e-folding time of the velocity amplitude; Δx = 1/N with N the period in nodes"
         ),
         "cylinder-2d1: Schäfer–Turek 2D-1 (Re = 20) until steady (f64; f32 for the physical time its f64 twin took), grid-sequenced from the previous resolution of the same configuration; Δx = 1/N with N cells per diameter".into(),
-        "settling-disc: D = 12 mm, ρ_s/ρ_f = 2 in a channel 1.5 D wide, ν = 1.83e-4 m²/s (Re_t = 1.09), released on the centreline, PSM (B(ε, τ), SC1) or (wall \"me-linear\") momentum exchange with linear BFL, a 10 D box moving with the disc, 2 s; U_t = mean settling speed over the last 30 %; Δx = 1/N with N cells per diameter".into(),
+        format!("settling-disc: D = 12 mm, ρ_s/ρ_f = 2 in a channel 1.5 D wide, ν = 1.83e-4 m²/s (Re_t = 1.09), released on the centreline, PSM (B(ε, τ), SC1) or (wall \"me-linear\") momentum exchange with linear BFL, a 10 D box moving with the disc, {} s; U_t = mean settling speed over the last 30 %; Δx = 1/N with N cells per diameter", families::SETTLING_DURATION),
         "Ma = u/c_s with u the lattice velocity scale (U₀ for the vortex, the peak inflow for the cylinder, the FEM terminal velocity for the disc)".into(),
         "wall times are from a shared 2-core machine with other jobs running: ±20 %".into(),
     ];
@@ -532,6 +565,8 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
         targets,
         precision,
         floor_probe: Vec::new(),
+        settling: Vec::new(),
+        settling_orders: Vec::new(),
         not_available,
         notes,
     }

@@ -164,6 +164,7 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
             ));
         }
     }
+    s.push_str(&super::settling_disc::markdown(&study.settling, &study.settling_orders));
     s.push_str("### Error model e = a·Δxᵖ + b·Ma² per family\n\n");
     s.push_str("Least squares on the relative residual with a, b ≥ 0 (faer column-pivoted QR for a, b; golden-section search for p over [0.25, 5]; p is — when the Δx term drops out, and marked \"(bound)\" when it ends on an edge of the search, where the points do not determine it). f32 points on the f32 floor are left out. A large residual marks a family whose spatial and compressibility errors have opposite signs and cancel at some N: the model adds magnitudes.\n\n");
     s.push_str("| Case | Family | p | a | b | RMS relative residual | Points |\n|---|---|---:|---:|---:|---:|---:|\n");

@@ -14,11 +14,13 @@ use crate::cases::cylinder_setup::{self, Benchmark, Operator, Precision, RunSpec
 use crate::cases::support::relative_l2;
 use serde::Serialize;
 use solver::fluid::{Bgk, CollisionOperator, Fluid, Kbc, Mrt, Sides, Trt};
-use solver::lattice::{equilibrium, CS2};
+use solver::lattice::CS2;
 use solver::scene::InitialField;
 use solver::Real;
 use std::f64::consts::PI;
 use std::time::Instant;
+
+pub use super::settling_disc::{settling_disc, settling_disc_for, SETTLING_DURATION, SETTLING_VISCOSITY};
 
 /// TRT magic parameter and MRT rates used throughout the study (the scene defaults).
 pub const MAGIC: f64 = 3.0 / 16.0;
@@ -304,136 +306,4 @@ pub fn cylinder(cfg: &Config, f32_time: Option<f64>, initial: Option<&Snapshot>)
         physical_time: r.physical_time,
         snapshot: out.snapshot,
     })
-}
-
-// ---------------------------------------------------------------------------------------------
-// Settling disc
-
-/// The settling disc of the FEM reference's group `paper_single_disc`: D = 12 mm, ρ_s/ρ_f = 2,
-/// in a channel 18 mm wide (W/D = 1.5), ν = 1.83e-4 m²/s, g = 9.8 m/s²; U_t,FEM = 0.01659 m/s,
-/// Re_t = 1.09 (`reference-data/fem/settling_terminal.json`, disc held on the centreline).
-pub const SETTLING_VISCOSITY: f64 = 1.83e-4;
-/// Simulated time (s): about four viscous times (W/2)²/ν of the channel.
-pub const SETTLING_DURATION: f64 = 2.0;
-
-/// The disc released from rest on the centreline of the 1.5 D channel, with PSM (B(ε, τ), SC1)
-/// or, for the wall "me-linear", momentum exchange with linear BFL,
-/// `cfg.operator` and `cfg.precision`, `cfg.n` cells per diameter, the lattice velocity of the
-/// FEM terminal velocity from `cfg.scaling` (which sets Δt and τ = ½ + 3νΔt/Δx²). The fluid is
-/// a closed box 10 D tall that follows the disc (a moving window, as `settling-channel4`: the
-/// disc is held 4 D above the bottom, every population shifted up a row whenever it sinks a
-/// spacing). Error: |U_t − U_t,FEM|/U_t,FEM with U_t the mean settling speed over the last
-/// 30 % of the run.
-pub fn settling_disc(cfg: &Config) -> Result<Measurement, String> {
-    settling_disc_for(cfg, SETTLING_DURATION)
-}
-
-/// As [`settling_disc`] for `duration` s of simulated time.
-pub fn settling_disc_for(cfg: &Config, duration: f64) -> Result<Measurement, String> {
-    match cfg.precision {
-        "f32" => settling_typed::<f32>(cfg, duration),
-        _ => settling_typed::<f64>(cfg, duration),
-    }
-}
-
-fn settling_typed<T: Real>(cfg: &Config, duration: f64) -> Result<Measurement, String> {
-    use crate::cases::settling::{fem_terminal, paper_dem, SettlingSetup, DIAMETER};
-    use solver::scene::{BounceBackInterpolation, CollisionSpec, CouplingSpec, Limits, Precision as ScenePrecision};
-    use solver::simulation::Simulation;
-    let start = Instant::now();
-    let fem = fem_terminal("paper_single_disc", SETTLING_VISCOSITY)?;
-    let n = cfg.n;
-    if !n.is_multiple_of(2) {
-        return Err(format!("cells per diameter must be even (the channel is 1.5 D wide), got {n}"));
-    }
-    let dx = DIAMETER / n as f64;
-    let u = cfg.scaling.velocity(n);
-    let dt = u * dx / fem.velocity;
-    let tau = 0.5 + 3.0 * SETTLING_VISCOSITY * dt / (dx * dx);
-    let station = 4.0 * DIAMETER;
-    let setup = SettlingSetup {
-        label: cfg.label(),
-        nodes: [3 * n / 2, 10 * n],
-        dx,
-        dt,
-        tau,
-        rho_s: 2000.0,
-        diameter: DIAMETER,
-        x0: 0.75 * DIAMETER,
-        y0: station,
-        dem_dt: dt,
-        duration,
-        window: None,
-        sample_every: dt,
-        velocity_scale: 1.5 * fem.velocity,
-        collision: CollisionSpec::Bgk,
-        coupling: Default::default(),
-    };
-    let mut scene = setup.scene();
-    scene.collision = match cfg.operator {
-        "bgk" => CollisionSpec::Bgk,
-        "trt" => CollisionSpec::Trt { magic: MAGIC },
-        _ => CollisionSpec::Mrt { s_e: MRT_S_E, s_eps: MRT_S_EPS, s_q: None, magic: MAGIC },
-    };
-    if cfg.wall == "me-linear" {
-        scene.coupling = CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear);
-    }
-    scene.precision = if T::NAME == "f32" { ScenePrecision::F32 } else { ScenePrecision::F64 };
-    scene.dem = Some(paper_dem(dt));
-    let checked = scene.check(&Limits::default()).map_err(|e| e.to_string())?;
-    let mut sim = Simulation::<T>::from_scene(&checked).map_err(|e| e.to_string())?;
-    let total = checked.derived().steps;
-    let mut vy = Vec::with_capacity(total as usize);
-    let t0 = Instant::now();
-    for _ in 0..total {
-        sim.step().map_err(|e| e.to_string())?;
-        loop {
-            let y = sim.particles.as_ref().map(|p| p.dem().discs()[0].position.y).unwrap_or(station);
-            if y > station - dx {
-                break;
-            }
-            shift_window_up(&mut sim);
-        }
-        vy.push(sim.particles.as_ref().map(|p| p.dem().discs()[0].velocity.y).unwrap_or(f64::NAN));
-    }
-    let step_seconds = t0.elapsed().as_secs_f64();
-    let tail = &vy[vy.len() - (3 * vy.len() / 10).max(1)..];
-    let terminal = -tail.iter().sum::<f64>() / tail.len() as f64;
-    let [nx, ny] = setup.nodes;
-    Ok(Measurement {
-        error: ((terminal - fem.velocity) / fem.velocity).abs(),
-        dx: 1.0 / n as f64,
-        u_lattice: u,
-        mach: u / CS2.sqrt(),
-        tau,
-        nodes: nx * ny,
-        steps: total,
-        wall_seconds: start.elapsed().as_secs_f64(),
-        step_seconds,
-        memory_bytes: population_bytes::<T>(nx, ny),
-        mlups: (nx * ny) as f64 * total as f64 / step_seconds.max(1e-9) / 1e6,
-        timed_runs: 1,
-    })
-}
-
-/// Shifts the fluid up one row under the sinking disc: row y takes row y − 1, row 0 becomes
-/// fluid at rest, the top row is dropped, and the disc moves up one spacing with it.
-fn shift_window_up<T: Real>(sim: &mut solver::simulation::Simulation<T>) {
-    let l = *sim.fluid.layout();
-    let (nx, ny) = (l.nx(), l.ny());
-    let mut old = Vec::with_capacity(nx * ny);
-    for y in 0..ny {
-        for x in 0..nx {
-            old.push(sim.fluid.node_populations(x, y).map(|v| v.to_f64()));
-        }
-    }
-    let rest = equilibrium::<f64>(1.0, 0.0, 0.0);
-    sim.fluid.initialise_populations(|x, y| if y == 0 { rest } else { old[(y - 1) * nx + x] });
-    let dx = sim.units.dx;
-    if let Some(p) = sim.particles.as_mut() {
-        p.shift_up_one_row(nx, ny);
-        for d in p.dem_mut().discs_mut() {
-            d.position.y += dx;
-        }
-    }
 }

@@ -10,6 +10,7 @@ pub mod families;
 pub mod light_discs;
 pub mod pareto;
 pub mod particles;
+pub mod settling_disc;
 pub mod shear_layer;
 pub mod stability;
 
