@@ -7,12 +7,13 @@ use crate::fluid::{
     Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
 };
 use crate::particles::{
-    ContactParams, DemError, DemParams, DemSystem, Disc, Obstacle, Outlet, Periodicity, Removal, Side, Vector, Wall,
+    ContactParams, DemError, DemParams, DemSystem, Disc, Lubrication, Obstacle, Outlet, Periodicity, Removal, Side,
+    Vector, Wall,
 };
 use crate::real::Real;
 use crate::scene::{
     BounceBackInterpolation, BoundarySpec, CheckedScene, CollisionSpec, CouplingMethod, Derived, ObstacleSpec,
-    Precision, TimeProfile, WallTreatment,
+    Precision, Scene, TimeProfile, WallTreatment,
 };
 use crate::units::UnitSystem;
 
@@ -345,7 +346,8 @@ fn assemble_particles(
     let params = DemParams::new(contact)
         .with_gravity(Vector::new(s.gravity[0], s.gravity[1]))
         .with_fluid_density(s.fluid.density)
-        .with_global_damping(dem.global_damping, 0.0);
+        .with_global_damping(dem.global_damping, 0.0)
+        .with_lubrication(lubrication(s, &units, checked.derived().tau)?);
     let [nx, ny] = s.lattice.nodes;
     let (lx, ly) = (nx as f64 * units.dx, ny as f64 * units.dx);
     let mut walls = Vec::new();
@@ -412,4 +414,11 @@ fn assemble_particles(
             _ => Interpolation::Linear,
         }),
     })
+}
+
+/// The scene's lubrication correction in SI units (μ = ρ_f ν, gaps in metres), if any.
+fn lubrication(s: &Scene, units: &UnitSystem, tau: f64) -> Result<Option<Lubrication>, SimulationError> {
+    let Some(l) = &s.coupling.lubrication else { return Ok(None) };
+    let mu = s.fluid.density * units.viscosity_to_si(crate::units::viscosity_from_tau(tau));
+    Lubrication::new(mu, l.cutoff * units.dx, l.min_gap * units.dx).map(Some).map_err(SimulationError::Dem)
 }

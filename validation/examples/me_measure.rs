@@ -94,6 +94,196 @@ fn main() {
                 }
             }
         }
+        "settling-study" => {
+            // settling-study quick|default|full OUT: the accuracy study's settling-disc part alone.
+            use validation::cases::Fidelity;
+            use validation::study::accuracy;
+            let args: Vec<String> = std::env::args().skip(2).collect();
+            let fidelity = match args[0].as_str() {
+                "quick" => Fidelity::Quick,
+                "full" => Fidelity::Full,
+                _ => Fidelity::Default,
+            };
+            std::fs::create_dir_all(std::path::Path::new(&args[1]).join(validation::study::STUDY_DIR)).unwrap();
+            let study = accuracy::run_settling_only(fidelity, &|m| eprintln!("{m}"));
+            accuracy::write(&study, std::path::Path::new(&args[1])).unwrap();
+            for o in &study.settling_orders {
+                println!(
+                    "{}: N {:?} errors {:?} order {:?} ({:?}), FEM/finest {:.3}",
+                    o.family, o.n, o.signed_error, o.order, o.why, o.fem_over_finest
+                );
+            }
+            for t in &study.targets {
+                println!("{} ≤ {}: {:?} error {:.3e} {:.1} s", t.case, t.target, t.cheapest, t.error, t.wall_seconds);
+            }
+        }
+        "bed" => {
+            // bed quick|default|full [lubrication]: the sedimentation bed with or without the
+            // lubrication correction.
+            use validation::cases::sedimentation_bed::{run_bed, BedSetup, R_SMALL};
+            use validation::cases::Fidelity;
+            let args: Vec<String> = std::env::args().skip(2).collect();
+            let fidelity = match args[0].as_str() {
+                "quick" => Fidelity::Quick,
+                "full" => Fidelity::Full,
+                _ => Fidelity::Default,
+            };
+            let mut setup = BedSetup::new(fidelity);
+            if args.get(1).map(|a| a == "lubrication").unwrap_or(false) {
+                setup.lubrication = Some(Default::default());
+            }
+            let r = run_bed(&setup, &|_, _| {}).unwrap();
+            let settle = r.reaction_ratio.iter().position(|&x| x > 0.99).map(|k| r.t[k]);
+            println!(
+                "bed {} discs, lubrication {:?}: at rest at {:?} s, reaction {:.4}, max overlap {:.3e} m ({:.3} % of r_small) at {:.3} s, max closing {:.4} m/s, packing {:.4}, bed top {:.4} m, reaction > 0.99 from {:?} s, {} steps in {:.0} s",
+                setup.discs, setup.lubrication, r.at_rest_at, r.final_reaction, r.max_overlap, 100.0 * r.max_overlap / R_SMALL,
+                r.max_overlap_time, r.max_closing_speed, r.packing_fraction, r.bed_top, settle, r.steps, r.seconds
+            );
+            let marks: Vec<String> =
+                r.t.iter().zip(&r.reaction_ratio).step_by(50).map(|(t, x)| format!("{t:.1}:{x:.3}")).collect();
+            println!("reaction over time: {}", marks.join(" "));
+        }
+        "channel4-one" => {
+            // channel4-one psm|me bgk|trt CELLS DURATION: the ν = 2.5e-5 run of settling-channel4
+            // with one coupling and collision at CELLS per diameter.
+            let args: Vec<String> = std::env::args().skip(2).collect();
+            let run = CHANNEL4_RUNS[4];
+            let cells: usize = args[2].parse().unwrap();
+            let duration: f64 = args[3].parse().unwrap();
+            // "trt" (Λ = 3/16) or "trt:Λ".
+            let collision = match args[1].strip_prefix("trt") {
+                Some(rest) => CollisionSpec::Trt { magic: rest.trim_start_matches(':').parse().unwrap_or(3.0 / 16.0) },
+                None => CollisionSpec::Bgk,
+            };
+            let coupling = if args[0] == "me" { me_bgk() } else { CouplingSpec::default() };
+            let s = channel4_setup(&run, cells, duration).with_coupling(coupling, collision);
+            let trajs = run_all(std::slice::from_ref(&s), &|_, _| {}, &mut tp).unwrap();
+            let t = &trajs[0];
+            report(&format!("{} {} {cells} cells", args[0], args[1]), "wd4_channel", run.nu, t, 0.048);
+            let n = t.settling_len;
+            let marks: Vec<String> =
+                (0..n).step_by(25).map(|k| format!("{:.2}:{:+.2}", t.t[k], (t.x[k] - 0.024) * 1e3)).collect();
+            println!("offset from the centreline (mm): {}", marks.join(" "));
+        }
+        "bed-scene" => {
+            // bed-scene quick|default|full OUT.json: the bed's scene, for `lbdem check`.
+            use validation::cases::sedimentation_bed::BedSetup;
+            use validation::cases::Fidelity;
+            let args: Vec<String> = std::env::args().skip(2).collect();
+            let fidelity = match args[0].as_str() {
+                "quick" => Fidelity::Quick,
+                "full" => Fidelity::Full,
+                _ => Fidelity::Default,
+            };
+            let scene = BedSetup::new(fidelity).scene();
+            std::fs::write(&args[1], serde_json::to_string_pretty(&scene).unwrap()).unwrap();
+        }
+        "lub-approach" => {
+            // lub-approach psm|me [lubrication]: a disc (a = 6 cells) pushed to the floor of a 64²
+            // box, its gap (cells) and speed every 1000 steps.
+            use solver::coupling::options::LubricationSpec;
+            use solver::scene::*;
+            use solver::simulation::Simulation;
+            let args: Vec<String> = std::env::args().skip(2).collect();
+            let (dx, dt, a) = (1e-3, 1e-3, 6e-3);
+            let m = 2000.0 * std::f64::consts::PI * a * a;
+            let k = 1e3 * m / (dt * dt);
+            let mut coupling = if args[0] == "me" { me_bgk() } else { CouplingSpec::default() };
+            if args.get(1).map(|a| a == "lubrication").unwrap_or(false) {
+                coupling.lubrication = Some(LubricationSpec::default());
+            }
+            let scene = Scene {
+                name: "lubrication".into(),
+                lattice: LatticeSpec { nodes: [64, 64], dx, dt },
+                duration: 30.0,
+                fluid: FluidSpec { density: 1000.0, viscosity: None, tau: Some(1.0) },
+                collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
+                precision: Precision::F64,
+                body_force: None,
+                body_force_profile: None,
+                initial_velocity: [0.0, 0.0],
+                initial_field: None,
+                boundaries: BoundariesSpec {
+                    west: BoundarySpec::Wall,
+                    east: BoundarySpec::Wall,
+                    south: BoundarySpec::Wall,
+                    north: BoundarySpec::Wall,
+                },
+                obstacles: vec![],
+                particles: vec![ParticleSpec {
+                    center: [0.032, a + 4.0 * dx],
+                    radius: a,
+                    density: 2000.0,
+                    velocity: [0.0, 0.0],
+                    angular_velocity: 0.0,
+                    fixed: false,
+                }],
+                dem: Some(DemSpec {
+                    dt: dt / 10.0,
+                    normal_stiffness: k,
+                    tangential_stiffness: 0.0,
+                    normal_damping: 2.0 * (k * m).sqrt(),
+                    tangential_damping: 0.0,
+                    friction: 0.0,
+                    thickness: 1.0,
+                    global_damping: 0.0,
+                }),
+                coupling,
+                gravity: [0.0, -0.1],
+                velocity_scale: Some(0.01),
+                length_scale: None,
+                output: OutputSpec {
+                    every: dt,
+                    probes: vec![],
+                    vtk: false,
+                    vtk_every: None,
+                    vtk_format: Default::default(),
+                },
+            };
+            let checked = scene.check(&Default::default()).unwrap();
+            let mut sim = Simulation::<f64>::from_scene(&checked).unwrap();
+            let mut line = Vec::new();
+            for n in 0..30_000 {
+                sim.step().unwrap();
+                if n % 1000 == 999 {
+                    let d = &sim.particles.as_ref().unwrap().dem().discs()[0];
+                    line.push(format!("{:.1}:{:.3}/{:.2e}", sim.time(), (d.position.y - a) / dx, -d.velocity.y));
+                }
+            }
+            println!("{} {:?}: t:gap(cells)/speed(m/s) {}", args[0], args.get(1), line.join(" "));
+        }
+        "trace" => {
+            // trace DURATION SCALING(acoustic|diffusive) WALL N...: window means of the settling
+            // speed every 0.25 s against the FEM.
+            use validation::study::families::{Config, MachScaling};
+            use validation::study::settling_disc::settling_disc_run;
+            let args: Vec<String> = std::env::args().skip(2).collect();
+            let duration: f64 = args[0].parse().unwrap();
+            let scaling = if args[1] == "diffusive" {
+                MachScaling::Diffusive { u_ref: 0.02, n_ref: 8 }
+            } else {
+                MachScaling::Acoustic { u: 0.01 }
+            };
+            let wall: &'static str = if args[2] == "me" { "me-linear" } else { "psm" };
+            for n in args[3..].iter().map(|a| a.parse::<usize>().unwrap()) {
+                let cfg = Config { n, operator: "trt", wall, precision: "f64", scaling };
+                let r = settling_disc_run(&cfg, duration).unwrap();
+                let per = (0.25 / r.dt).round() as usize;
+                let means: Vec<String> = r
+                    .speed
+                    .chunks(per)
+                    .map(|c| format!("{:+.4}", 100.0 * (c.iter().sum::<f64>() / c.len() as f64 / r.fem - 1.0)))
+                    .collect();
+                println!(
+                    "{wall} N={n} tau {:.3}: error {:+.4} % drift {:.2e}, {:.1} s; 0.25 s means (% vs FEM): {}",
+                    r.measurement.tau,
+                    100.0 * r.signed_error,
+                    r.drift,
+                    r.measurement.wall_seconds,
+                    means.join(" ")
+                );
+            }
+        }
         other => eprintln!("unknown: {other}"),
     }
 }

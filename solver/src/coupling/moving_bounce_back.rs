@@ -36,8 +36,15 @@
 //!   (linear) and 0.23 % (quadratic) of the mean drag, against 0.88 % for PSM.
 //! - *Gaps below one cell* (disc–disc or disc–wall): a stencil node that is not fluid lowers the
 //!   rule's order (counted in [`MovingBounceBack::link_counts`]); when no fluid node is left
-//!   between two surfaces there is no link there and no lubrication force is added — the
-//!   DEM contact takes over at contact. No lubrication correction is made.
+//!   between two surfaces there is no link there and the lattice carries no film force — the
+//!   DEM contact takes over at contact, and the optional `coupling.lubrication` correction
+//!   ([`crate::particles::lubrication`]) adds the unresolved squeeze-film force below its cut-off.
+//! - *TRT at τ → ½*: with Λ = 3/16 the odd relaxation time τ⁻ = ½ + Λ/(τ − ½) is large (9.9 at
+//!   τ = 0.52) and the disc's lateral dynamics go wrong: in `settling-channel4` at ν = 2.5e-5
+//!   (Re ≈ 145, 20 cells per D) the disc drifts 0.88 D off the centreline and stays there,
+//!   while PSM with the same TRT, momentum exchange with BGK, and momentum exchange with TRT at
+//!   τ⁻ = 1 (Λ = 0.01) all oscillate about the centreline (offsets within ±1.6 mm = 0.13 D after
+//!   the first second).
 //! - *Density ratio near 1*: the explicit coupling is stable at ρ_s/ρ_f = 1.01 (and 0.5) in the
 //!   free-disc test; the scene still refuses moving discs lighter than the fluid, as for PSM.
 //!

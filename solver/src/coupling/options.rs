@@ -54,8 +54,38 @@ pub enum BounceBackInterpolation {
     Quadratic,
 }
 
+/// The lubrication correction of gaps the lattice cannot resolve (see
+/// [`particles::lubrication`](crate::particles::lubrication)); gaps in lattice spacings.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LubricationSpec {
+    /// Cut-off gap h_c (lattice spacings, in (0, 4]) below which the correction acts: 1 by
+    /// default, where the lattice's own film force stops growing.
+    #[serde(default = "default_cutoff")]
+    pub cutoff: f64,
+    /// Smallest gap h_min (lattice spacings, in (0, cutoff)) the law is evaluated at: 0.01 by
+    /// default (the contact spring takes over at zero gap).
+    #[serde(default = "default_min_gap")]
+    pub min_gap: f64,
+}
+
+fn default_cutoff() -> f64 {
+    1.0
+}
+
+fn default_min_gap() -> f64 {
+    0.01
+}
+
+impl Default for LubricationSpec {
+    fn default() -> Self {
+        LubricationSpec { cutoff: default_cutoff(), min_gap: default_min_gap() }
+    }
+}
+
 /// Coupling options. `weighting` and `solid_collision` are PSM's; `interpolation` is the
-/// momentum exchange's (refused with PSM).
+/// momentum exchange's (refused with PSM). `lubrication` (either method) is off when absent;
+/// `"lubrication": {}` switches it on with the defaults.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CouplingSpec {
@@ -67,6 +97,8 @@ pub struct CouplingSpec {
     pub solid_collision: SolidCollision,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interpolation: Option<BounceBackInterpolation>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lubrication: Option<LubricationSpec>,
 }
 
 impl CouplingSpec {

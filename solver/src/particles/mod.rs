@@ -13,6 +13,8 @@
 //! - [`Periodicity`] — periodic axes: discs wrap, contacts use the nearest image.
 //! - [`Outlet`] — an open side: a disc whose centre crosses it is removed (index kept, never
 //!   moved again, touching nothing) and recorded as a [`Removal`].
+//! - [`Lubrication`] — the squeeze-film force of gaps below about one lattice spacing (off by
+//!   default), applied in every DEM step beside the contacts.
 //! - [`neighbours`] — the contact search (sort-and-sweep on x, skipped for ≤ 1 disc).
 //! - [`integrator`] — velocity Verlet (kick–drift–kick); dissipative forces use the half-step
 //!   velocity.
@@ -42,6 +44,7 @@ pub mod contact;
 pub mod disc;
 pub mod error;
 pub mod integrator;
+pub mod lubrication;
 pub mod neighbours;
 pub mod obstacle;
 pub mod outlet;
@@ -62,6 +65,7 @@ pub use contact::{
 };
 pub use disc::Disc;
 pub use error::DemError;
+pub use lubrication::Lubrication;
 pub use neighbours::{Neighbours, SweepAndPrune};
 pub use obstacle::Obstacle;
 pub use outlet::{Outlet, Removal, Side};

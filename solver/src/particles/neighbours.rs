@@ -23,6 +23,9 @@ pub struct Neighbours {
     /// Minimum surface gap (m) over all pairs that are not both fixed and have no removed disc;
     /// +∞ with fewer than two discs.
     pub min_gap: f64,
+    /// Pairs (i, j), i < j, not overlapping but closer than the search's margin (the
+    /// lubrication range; none with the default margin 0), with their gap (m).
+    pub near: Vec<(usize, usize, f64)>,
 }
 
 /// Sort-and-sweep contact search, remembering the sort order between calls.
@@ -32,6 +35,8 @@ pub struct SweepAndPrune {
     left: Vec<f64>,
     /// Periodic search: (disc, wrapped x of this copy, its left edge), sorted by left edge.
     images: Vec<(usize, f64, f64)>,
+    /// Gap (m) below which non-overlapping pairs are listed in [`Neighbours::near`]; 0 by default.
+    margin: f64,
 }
 
 impl SweepAndPrune {
@@ -46,9 +51,14 @@ impl SweepAndPrune {
         SweepAndPrune::default()
     }
 
+    /// Lists pairs closer than `margin` (m, ≥ 0) in [`Neighbours::near`] from the next search on.
+    pub fn set_margin(&mut self, margin: f64) {
+        self.margin = margin.max(0.0);
+    }
+
     /// Overlapping pairs and the minimum gap for `discs`.
     pub fn search(&mut self, discs: &[Disc]) -> Neighbours {
-        let mut found = Neighbours { pairs: Vec::new(), min_gap: f64::INFINITY };
+        let mut found = Neighbours { pairs: Vec::new(), min_gap: f64::INFINITY, near: Vec::new() };
         self.search_into(discs, &mut found);
         found
     }
@@ -56,6 +66,7 @@ impl SweepAndPrune {
     /// As [`search`](Self::search), reusing `found`'s allocation.
     pub fn search_into(&mut self, discs: &[Disc], found: &mut Neighbours) {
         found.pairs.clear();
+        found.near.clear();
         found.min_gap = f64::INFINITY;
         let n = discs.len();
         if n <= 1 {
@@ -87,6 +98,7 @@ impl SweepAndPrune {
         }
 
         let mut best = f64::INFINITY;
+        let margin = self.margin;
         for a in 0..n {
             let i = order[a];
             let di = &discs[i];
@@ -99,7 +111,7 @@ impl SweepAndPrune {
                 let bound = left[j] - right_i;
                 // Tiny slack so rounding in `bound` never prunes a pair whose gap is ≤ 0.
                 let slack = 1e-12 * (right_i.abs() + left[j].abs());
-                if bound > best.max(0.0) + slack {
+                if bound > best.max(margin) + slack {
                     break;
                 }
                 if (di.is_fixed() && dj.is_fixed()) || dj.is_removed() {
@@ -109,10 +121,13 @@ impl SweepAndPrune {
                 best = best.min(gap);
                 if gap < 0.0 {
                     found.pairs.push((i.min(j), i.max(j)));
+                } else if gap < margin {
+                    found.near.push((i.min(j), i.max(j), gap));
                 }
             }
         }
         found.pairs.sort_unstable();
+        found.near.sort_unstable_by_key(|a| (a.0, a.1));
         found.min_gap = best;
     }
 }
@@ -129,6 +144,7 @@ impl SweepAndPrune {
             return self.search_into(discs, found);
         }
         found.pairs.clear();
+        found.near.clear();
         found.min_gap = f64::INFINITY;
         if discs.len() <= 1 {
             return;
@@ -146,12 +162,13 @@ impl SweepAndPrune {
         self.images.sort_unstable_by(|a, b| a.2.total_cmp(&b.2));
         let mut best = f64::INFINITY;
         let images = &self.images;
+        let margin = self.margin;
         for (a, &(i, xi, _)) in images.iter().enumerate() {
             let di = &discs[i];
             let right_i = xi + di.radius();
             for &(j, xj, left_j) in &images[a + 1..] {
                 let slack = 1e-12 * (right_i.abs() + left_j.abs());
-                if left_j - right_i > best.max(0.0) + slack {
+                if left_j - right_i > best.max(margin) + slack {
                     break;
                 }
                 let dj = &discs[j];
@@ -163,11 +180,15 @@ impl SweepAndPrune {
                 best = best.min(gap);
                 if gap < 0.0 {
                     found.pairs.push((i.min(j), i.max(j)));
+                } else if gap < margin {
+                    found.near.push((i.min(j), i.max(j), gap));
                 }
             }
         }
         found.pairs.sort_unstable();
         found.pairs.dedup();
+        found.near.sort_unstable_by_key(|a| (a.0, a.1));
+        found.near.dedup_by(|a, b| (a.0, a.1) == (b.0, b.1));
         found.min_gap = best;
     }
 }
@@ -175,7 +196,7 @@ impl SweepAndPrune {
 /// Overlapping pairs and minimum gap with nearest-image distances by testing every pair,
 /// O(N²): the reference the periodic sweep is checked against.
 pub fn brute_force_periodic(discs: &[Disc], period: &Periodicity) -> Neighbours {
-    let mut found = Neighbours { pairs: Vec::new(), min_gap: f64::INFINITY };
+    let mut found = Neighbours { pairs: Vec::new(), min_gap: f64::INFINITY, near: Vec::new() };
     for i in 0..discs.len() {
         for j in i + 1..discs.len() {
             if (discs[i].is_fixed() && discs[j].is_fixed()) || discs[i].is_removed() || discs[j].is_removed() {
@@ -195,7 +216,7 @@ pub fn brute_force_periodic(discs: &[Disc], period: &Periodicity) -> Neighbours 
 /// Overlapping pairs and minimum gap by testing every pair, O(N²): the reference the sweep is
 /// checked against.
 pub fn brute_force(discs: &[Disc]) -> Neighbours {
-    let mut found = Neighbours { pairs: Vec::new(), min_gap: f64::INFINITY };
+    let mut found = Neighbours { pairs: Vec::new(), min_gap: f64::INFINITY, near: Vec::new() };
     for i in 0..discs.len() {
         for j in i + 1..discs.len() {
             if (discs[i].is_fixed() && discs[j].is_fixed()) || discs[i].is_removed() || discs[j].is_removed() {

@@ -2,6 +2,7 @@
 
 use super::contact::ContactParams;
 use super::error::{finite, non_negative, DemError};
+use super::lubrication::Lubrication;
 use super::Vector;
 
 /// Hydrodynamic (or any external) load on one disc, held constant over a step and over the
@@ -42,6 +43,9 @@ pub struct DemParams {
     pub disc_contact: ContactParams,
     /// Contact law between a disc and a wall.
     pub wall_contact: ContactParams,
+    /// Squeeze-film correction for disc–disc and disc–wall gaps below its cut-off; none by
+    /// default.
+    pub lubrication: Option<Lubrication>,
 }
 
 impl DemParams {
@@ -55,6 +59,7 @@ impl DemParams {
             rotational_damping: 0.0,
             disc_contact: contact,
             wall_contact: contact,
+            lubrication: None,
         }
     }
 
@@ -83,6 +88,12 @@ impl DemParams {
         self
     }
 
+    /// The same with the lubrication correction `lubrication` (none: switched off).
+    pub fn with_lubrication(mut self, lubrication: Option<Lubrication>) -> Self {
+        self.lubrication = lubrication;
+        self
+    }
+
     /// Checks every value is finite and in range.
     pub fn validate(&self) -> Result<(), DemError> {
         finite("gravity.x", self.gravity.x)?;
@@ -91,6 +102,10 @@ impl DemParams {
         non_negative("global_damping", self.global_damping)?;
         non_negative("rotational_damping", self.rotational_damping)?;
         self.disc_contact.validate()?;
-        self.wall_contact.validate()
+        self.wall_contact.validate()?;
+        if let Some(l) = self.lubrication {
+            Lubrication::new(l.viscosity, l.cutoff, l.min_gap)?;
+        }
+        Ok(())
     }
 }

@@ -8,13 +8,16 @@ impl DemSystem {
     /// at the last force evaluation: Σ (F_n n + F_t) over the contacts with that wall (normal
     /// and tangential parts). Under a bed at rest the floor's is its reaction, which balances
     /// the discs' buoyancy-reduced weight Σ (ρ_s − ρ_f) V g less what the side walls carry by
-    /// friction. Zero for a wall index without contacts (or out of range).
+    /// friction. With the lubrication correction the films' forces on discs not yet touching
+    /// the wall count too (their pressure is carried by the wall). Zero for a wall index without
+    /// contacts or films (or out of range).
     pub fn wall_reaction(&self, k: usize) -> Vector {
         self.contacts()
             .iter()
             .filter(|c| c.a == Body::Wall(k))
             .map(|c| c.force.normal * c.normal + c.force.tangential)
-            .sum()
+            .sum::<Vector>()
+            + self.wall_film_force(k)
     }
 
     /// The index of the wall whose inward normal is `normal` (within 1e-9), e.g. (0, 1) for the

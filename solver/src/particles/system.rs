@@ -3,6 +3,7 @@
 use super::contact::{effective_mass, ContactForce, ContactParams};
 use super::error::{positive, DemError};
 use super::integrator::{drift, kick};
+use super::lubrication;
 use super::neighbours::{centre_normal, Neighbours, SweepAndPrune};
 use super::surface::{cross, obstacle_contacts, Ledger};
 use super::virtual_mass;
@@ -99,6 +100,8 @@ pub struct DemSystem {
     advance_start: Vec<(Vector, f64)>,
     /// The held loads plus the virtual-mass terms of the current `advance`.
     virtual_loads: Vec<ExternalLoad>,
+    /// Force each wall exerts on the discs through lubrication films at the last evaluation.
+    wall_films: Vec<Vector>,
 }
 
 impl DemSystem {
@@ -127,6 +130,7 @@ impl DemSystem {
             last_stats: StepStats::EMPTY,
             advance_start: Vec::new(),
             virtual_loads: Vec::new(),
+            wall_films: Vec::new(),
         })
     }
 
@@ -179,7 +183,7 @@ impl DemSystem {
             return Err(DemError::LoadCount { expected: self.discs.len(), found: external.len() });
         }
         if !self.forces_current {
-            self.evaluate_forces(0.0);
+            self.evaluate_forces(0.0, dt);
             self.forces_current = true;
         }
         let half = 0.5 * dt;
@@ -191,7 +195,7 @@ impl DemSystem {
             // Wrapping moves the centre by a whole period: velocity and momentum are kept.
             disc.position = self.periodicity.wrap(disc.position);
         }
-        let stats = self.evaluate_forces(dt);
+        let stats = self.evaluate_forces(dt, dt);
         for (i, disc) in self.discs.iter_mut().enumerate() {
             let l = load(i);
             kick(disc, self.forces[i] + l.force, self.torques[i] + l.torque, half);
@@ -280,8 +284,8 @@ impl DemSystem {
 
     /// Forces and torques (gravity, damping, contacts) at the current positions, with
     /// velocity-dependent terms from the current velocities; the tangential history advances
-    /// by `dt_history` × tangential velocity.
-    fn evaluate_forces(&mut self, dt_history: f64) -> StepStats {
+    /// by `dt_history` × tangential velocity; `dt` (s) is the step the lubrication cap uses.
+    fn evaluate_forces(&mut self, dt_history: f64, dt: f64) -> StepStats {
         let p = self.params;
         let n = self.discs.len();
         self.forces.resize(n, Vector::zeros());
@@ -300,7 +304,8 @@ impl DemSystem {
         self.history.clear();
         self.contacts.clear();
 
-        // Disc–disc.
+        // Disc–disc (and the pairs within the lubrication range).
+        self.search.set_margin(p.lubrication.map_or(0.0, |l| l.cutoff));
         self.search.search_periodic_into(&self.discs, &self.periodicity, &mut self.neighbours);
         for &(i, j) in &self.neighbours.pairs {
             let (a, b) = (&self.discs[i], &self.discs[j]);
@@ -356,6 +361,12 @@ impl DemSystem {
             }
         }
         let min_obstacle_gap = obstacle_contacts(&mut ledger, &self.discs, &self.obstacles, &self.periodicity);
+        self.wall_films.clear();
+        self.wall_films.resize(self.walls.len(), Vector::zeros());
+        if let Some(l) = &p.lubrication {
+            let (near, films) = (&self.neighbours.near, &mut self.wall_films);
+            lubrication::apply(l, &self.discs, &self.walls, near, &self.periodicity, &mut self.forces, films, dt);
+        }
         // Contacts that opened are dropped with the previous map.
         self.previous_history.clear();
 
@@ -378,6 +389,12 @@ impl DemSystem {
         &self.periodicity
     }
 
+    /// Force (N) wall `k` exerts on the discs through lubrication films at the last evaluation
+    /// (zero without the correction or out of range).
+    pub fn wall_film_force(&self, k: usize) -> Vector {
+        self.wall_films.get(k).copied().unwrap_or_else(Vector::zeros)
+    }
+
     /// The discs.
     /// Heap bytes of the discs, bodies, per-disc forces, contacts, contact history and the
     /// neighbour search.
@@ -395,6 +412,8 @@ impl DemSystem {
             + vec_bytes(&self.contacts)
             + self.search.heap_bytes()
             + vec_bytes(&self.neighbours.pairs)
+            + vec_bytes(&self.neighbours.near)
+            + vec_bytes(&self.wall_films)
     }
 
     pub fn discs(&self) -> &[Disc] {

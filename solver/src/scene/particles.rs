@@ -225,6 +225,20 @@ pub(super) fn check_particles(s: &Scene, warnings: &mut Vec<String>) -> Result<u
 /// make the interpolation meaningful. The PSM-only and exchange-only options are not mixed.
 fn check_coupling(s: &Scene) -> Result<(), SceneError> {
     let c = &s.coupling;
+    if let Some(l) = &c.lubrication {
+        if !(l.cutoff.is_finite() && l.cutoff > 0.0 && l.cutoff <= 4.0) {
+            return Err(SceneError::new(
+                "coupling.lubrication.cutoff",
+                format!("is {}; allowed: (0, 4] lattice spacings (the lattice resolves wider films itself)", l.cutoff),
+            ));
+        }
+        if !(l.min_gap.is_finite() && l.min_gap > 0.0 && l.min_gap < l.cutoff) {
+            return Err(SceneError::new(
+                "coupling.lubrication.min_gap",
+                format!("is {}; allowed: (0, cutoff = {}) lattice spacings", l.min_gap, l.cutoff),
+            ));
+        }
+    }
     match c.method {
         CouplingMethod::Psm => {
             if c.interpolation.is_some() {
@@ -235,6 +249,12 @@ fn check_coupling(s: &Scene) -> Result<(), SceneError> {
             }
         }
         CouplingMethod::MomentumExchange => {
+            if s.body_force.is_some() {
+                return Err(SceneError::new(
+                    "body_force",
+                    "is not supported with `coupling.method: \"momentum_exchange\"`: the disc's share of the driving gradient, ρ_f π R² a, misses what the bounce-back surface resolves (measured at 5 cells per radius: gravity also written as a body force settles 3.4 % slow, a body force alone in a closed box lifts the disc at 5 % of its settling speed); use `method: \"psm\"`, which balances it within 1 %",
+                ));
+            }
             if c.solid_collision == SolidCollision::Sc3 || c.weighting != Default::default() {
                 return Err(SceneError::new(
                     "coupling.method",

@@ -77,6 +77,9 @@ pub struct BedSetup {
     pub nodes: [usize; 2],
     /// Longest simulated time (s).
     pub duration: f64,
+    /// The coupling's lubrication correction (none by default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lubrication: Option<solver::coupling::options::LubricationSpec>,
 }
 
 impl BedSetup {
@@ -99,7 +102,7 @@ impl BedSetup {
         // The bed's height at a packing fraction of 0.7, plus a large diameter of margin.
         let bed = area / (0.7 * width) + 2.0 * R_LARGE;
         let height = bed + rows as f64 * PITCH + 0.5 * PITCH;
-        BedSetup { discs, nodes: [width_cells, (height / DX).ceil() as usize], duration }
+        BedSetup { discs, nodes: [width_cells, (height / DX).ceil() as usize], duration, lubrication: None }
     }
 
     pub fn width(&self) -> f64 {
@@ -161,7 +164,7 @@ impl BedSetup {
                 thickness: 1.0,
                 global_damping: 0.0,
             }),
-            coupling: CouplingSpec::default(),
+            coupling: CouplingSpec { lubrication: self.lubrication, ..Default::default() },
             gravity: [0.0, -G],
             velocity_scale: Some(0.1),
             length_scale: Some(2.0 * R_LARGE),
