@@ -25,12 +25,17 @@
 //! area), the final disc positions, the mean settling speed and the floor's reaction against
 //! time.
 //!
-//! **Lubrication.** No correction is added for gaps below one cell; the case measures the
-//! consequence instead: the largest normal speed at which a contact closed (the unresolved film
+//! **Lubrication.** The case runs without the correction (`coupling.lubrication`, off by
+//! default) and measures the consequence; with it (`BedSetup::lubrication`, defaults h_c = 1 Δx,
+//! h_min = 0.01 Δx; default fidelity) the fastest contact closes at 0.0048 m/s instead of 0.037,
+//! the largest overlap is 0.044 % of the small radius instead of 0.28 %, the bed rests at 9.2 s
+//! instead of 10.4 s with its floor reaction at 0.991 of the weight instead of 0.999 (films still
+//! draining when the rest rule fires), and its packing fraction is 0.813 instead of 0.833.
+//! Without it: the largest normal speed at which a contact closed (the unresolved film
 //! lets discs meet at up to 0.037 m/s, 30 % of the peak mean settling speed, at default
 //! fidelity) and the overlap that results (0.28 % of the small radius with k_n = 5e6 N/m, within
-//! the 1 % check). A lubrication force would slow those approaches further; it would not change
-//! the bed at rest, where it vanishes with the relative velocity. The films still drain slowly:
+//! the 1 % check). At rest the correction vanishes with the relative velocity: it changes the bed
+//! only through how the discs landed (above). The films still drain slowly:
 //! the floor's reaction creeps from 0.5 to 0.99 of the weight over several seconds after the
 //! discs have landed (the chart), which sets the run's length.
 
