@@ -106,9 +106,6 @@ pub struct FluidSpec {
     pub tau: Option<f64>,
 }
 
-fn default_magic() -> f64 {
-    3.0 / 16.0
-}
 fn default_s_e() -> f64 {
     1.64
 }
@@ -123,9 +120,11 @@ pub enum CollisionSpec {
     #[default]
     Bgk,
     Trt {
-        /// Magic parameter Λ (3/16 exact walls for Poiseuille, 1/4 stability).
-        #[serde(default = "default_magic")]
-        magic: f64,
+        /// Magic parameter Λ (3/16 exact walls for Poiseuille, 1/4 stability); when absent,
+        /// [`crate::fluid::default_magic`]: 3/16 with τ⁻ − ½ capped at τ − ½ (BGK's rates below
+        /// τ = 0.933).
+        #[serde(default)]
+        magic: Option<f64>,
     },
     Mrt {
         /// Energy rate s_e, in (0, 2).
@@ -137,8 +136,10 @@ pub enum CollisionSpec {
         /// Energy-flux rate s_q, in (0, 2); from `magic` when absent.
         #[serde(default)]
         s_q: Option<f64>,
-        #[serde(default = "default_magic")]
-        magic: f64,
+        /// Λ for s_q as in TRT; when absent too, [`crate::fluid::default_magic`]: 3/16 with
+        /// τ_q − ½ capped at 4 (τ − ½).
+        #[serde(default)]
+        magic: Option<f64>,
     },
     /// Entropic KBC (Karlin, Bösch & Chikatamarla 2014): no free parameter, the stabiliser is
     /// chosen per node.

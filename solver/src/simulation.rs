@@ -4,7 +4,8 @@
 use crate::coupling::{CoupledDiscs, CouplingError, PsmParams};
 use crate::fluid::curved::Interpolation;
 use crate::fluid::{
-    Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
+    default_magic, Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt,
+    VelocityProfile, MRT_ODD_RATIO, TRT_ODD_RATIO,
 };
 use crate::particles::{
     ContactParams, DemError, DemParams, DemSystem, Disc, Obstacle, Outlet, Periodicity, Removal, Side, Vector, Wall,
@@ -65,9 +66,12 @@ pub trait Observer<T: Real> {
 pub fn collision_operator<T: Real>(spec: &CollisionSpec, tau: f64) -> CollisionOperator<T> {
     match spec {
         CollisionSpec::Bgk => CollisionOperator::Bgk(Bgk::new(tau)),
-        CollisionSpec::Trt { magic } => CollisionOperator::Trt(Trt::new(tau, *magic)),
+        CollisionSpec::Trt { magic } => {
+            CollisionOperator::Trt(Trt::new(tau, magic.unwrap_or_else(|| default_magic(tau, TRT_ODD_RATIO))))
+        }
         CollisionSpec::Mrt { s_e, s_eps, s_q, magic } => {
-            let s_q = s_q.unwrap_or_else(|| Mrt::<T>::s_q_from_magic(tau, *magic));
+            let magic = magic.unwrap_or_else(|| default_magic(tau, MRT_ODD_RATIO));
+            let s_q = s_q.unwrap_or_else(|| Mrt::<T>::s_q_from_magic(tau, magic));
             CollisionOperator::Mrt(Mrt::new(tau, *s_e, *s_eps, s_q))
         }
         CollisionSpec::Kbc => CollisionOperator::Kbc(Kbc::new(tau)),

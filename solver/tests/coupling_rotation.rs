@@ -88,7 +88,7 @@ fn spin_ratio(n: usize, coupling: CouplingSpec, collision: CollisionSpec, steps:
 /// few tenths of a percent). Tolerance: 1 %, the target for both couplings.
 #[test]
 fn a_free_disc_in_couette_flow_spins_at_half_the_shear_rate_with_both_couplings() {
-    let trt = CollisionSpec::Trt { magic: 3.0 / 16.0 };
+    let trt = CollisionSpec::Trt { magic: Some(3.0 / 16.0) };
     for (name, c) in [
         ("psm", CouplingSpec::default()),
         ("momentum exchange, linear", CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear)),
@@ -103,7 +103,7 @@ fn a_free_disc_in_couette_flow_spins_at_half_the_shear_rate_with_both_couplings(
 /// The coupling options the momentum exchange does not take are refused with the field named.
 #[test]
 fn the_checker_refuses_mixed_coupling_options() {
-    let trt = CollisionSpec::Trt { magic: 3.0 / 16.0 };
+    let trt = CollisionSpec::Trt { magic: Some(3.0 / 16.0) };
     let psm = CouplingSpec { interpolation: Some(BounceBackInterpolation::Quadratic), ..Default::default() };
     let e = couette_scene(120, psm, trt.clone()).check(&Default::default()).unwrap_err();
     assert_eq!(e.field, "coupling.interpolation");

@@ -40,8 +40,8 @@ fn nodes() -> BoxedStrategy<usize> {
 fn collision() -> BoxedStrategy<CollisionSpec> {
     prop_oneof![
         3 => Just(CollisionSpec::Bgk),
-        2 => real(0.01, 1.0).prop_map(|magic| CollisionSpec::Trt { magic }),
-        2 => (real(0.2, 1.9), real(0.2, 1.9), prop::option::of(real(0.2, 1.9)), real(0.01, 1.0))
+        2 => prop::option::of(real(0.01, 1.0)).prop_map(|magic| CollisionSpec::Trt { magic }),
+        2 => (real(0.2, 1.9), real(0.2, 1.9), prop::option::of(real(0.2, 1.9)), prop::option::of(real(0.01, 1.0)))
             .prop_map(|(s_e, s_eps, s_q, magic)| CollisionSpec::Mrt { s_e, s_eps, s_q, magic }),
     ]
     .boxed()

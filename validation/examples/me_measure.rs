@@ -53,7 +53,7 @@ fn main() {
                 5.0,
                 1,
                 CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear),
-                CollisionSpec::Trt { magic: 3.0 / 16.0 },
+                CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
             );
             let r = run_scene_pair(scene, &|_, _| {}).unwrap();
             let c = analyse(&r);

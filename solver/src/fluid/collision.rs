@@ -73,6 +73,28 @@ impl<T: Real> Trt<T> {
     }
 }
 
+/// Λ of a scene that pins none: 3/16 (walls halfway for Poiseuille flow).
+pub const DEFAULT_MAGIC: f64 = 3.0 / 16.0;
+
+/// With no Λ given, the odd relaxation time (TRT's τ⁻, MRT's τ_q = 1/s_q) keeps τ⁻ − ½ at most
+/// `ratio` times τ − ½: a fixed Λ sends τ⁻ to infinity (the odd rates to 0) as τ → ½, which
+/// made TRT and MRT less stable than BGK there. Measured with `lbdem study stability` (64² shear
+/// layer, cylinder at 10 cells per D, at BGK's limits): TRT with ω⁻ = 1 or 1.5 fixed lost to BGK
+/// at u ≥ 0.05, ω⁻ above ω⁺ diverged at u = 0.3, ratio 4 passed the shear layer but not the
+/// cylinder at u = 0.1 and 0.2, so TRT's ratio is 1 (ω⁻ = ω⁺, BGK's rates, below τ = 0.933);
+/// MRT (with s_e, s_ε damping the even ghosts) contained BGK on both maps with ratio 4.
+pub const TRT_ODD_RATIO: f64 = 1.0;
+/// MRT's ratio, see [`TRT_ODD_RATIO`].
+pub const MRT_ODD_RATIO: f64 = 4.0;
+
+/// The magic parameter used at relaxation time `tau` when a scene gives none:
+/// Λ = min(3/16, ratio (τ − ½)²), i.e. τ⁻ − ½ = min(Λ/(τ − ½), ratio (τ − ½)); 3/16 for
+/// τ − ½ ≥ √(3/(16 ratio)) (0.433 for TRT's ratio 1, 0.2165 for MRT's 4).
+pub fn default_magic(tau: f64, ratio: f64) -> f64 {
+    let t = tau - 0.5;
+    DEFAULT_MAGIC.min(ratio * t * t)
+}
+
 /// The opposite pairs (i, ī) with i in 1..=4 ∪ 5..=8 taken once.
 const PAIRS: [(usize, usize); 4] = [(1, 3), (2, 4), (5, 7), (6, 8)];
 
@@ -314,6 +336,23 @@ mod tests {
             op.collide_node(&mut g, None);
             let (r2, jx2, jy2) = moments(&g);
             assert!((r2 - r0).abs() < 1e-15 && (jx2 - jx0).abs() < 1e-15 && (jy2 - jy0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn default_magic_is_three_sixteenths_until_the_odd_time_reaches_ratio_times_the_even() {
+        // Above τ − ½ = √(3/(16 ratio)) the default is Λ = 3/16 exactly (the cases' value).
+        for tau in [0.72, 0.9, 1.5] {
+            assert_eq!(default_magic(tau, MRT_ODD_RATIO), DEFAULT_MAGIC);
+        }
+        assert_eq!(default_magic(1.5, TRT_ODD_RATIO), DEFAULT_MAGIC);
+        // Below, τ⁻ − ½ = ratio (τ − ½): ω⁻ → 2 with ω⁺ instead of → 0 as with a fixed Λ.
+        for ratio in [TRT_ODD_RATIO, MRT_ODD_RATIO] {
+            for tau in [0.50001, 0.501, 0.6, 0.7] {
+                let tau_minus = 0.5 + default_magic(tau, ratio) / (tau - 0.5);
+                assert!((tau_minus - 0.5 - ratio * (tau - 0.5)).abs() < 1e-12, "τ = {tau}");
+                assert!(1.0 / tau_minus > 1.0 / (0.5 + 3.0 / 16.0 / (tau - 0.5)));
+            }
         }
     }
 

@@ -15,7 +15,9 @@ pub mod probe;
 pub mod stream_collide;
 
 pub use boundary::{SideCondition, Sides, VelocityProfile};
-pub use collision::{Bgk, Collide, CollisionOperator, Mrt, Trt};
+pub use collision::{
+    default_magic, Bgk, Collide, CollisionOperator, Mrt, Trt, DEFAULT_MAGIC, MRT_ODD_RATIO, TRT_ODD_RATIO,
+};
 pub use domain::{Divergence, Fluid};
 pub use kbc::Kbc;
 pub use layout::Layout;

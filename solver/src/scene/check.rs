@@ -105,14 +105,20 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     match &s.collision {
         CollisionSpec::Bgk | CollisionSpec::Kbc => {}
-        CollisionSpec::Trt { magic } => positive("collision.magic", *magic)?,
+        CollisionSpec::Trt { magic } => {
+            if let Some(m) = magic {
+                positive("collision.magic", *m)?;
+            }
+        }
         CollisionSpec::Mrt { s_e, s_eps, s_q, magic } => {
             in_open("collision.s_e", *s_e, 0.0, 2.0)?;
             in_open("collision.s_eps", *s_eps, 0.0, 2.0)?;
             if let Some(q) = s_q {
                 in_open("collision.s_q", *q, 0.0, 2.0)?;
             }
-            positive("collision.magic", *magic)?;
+            if let Some(m) = magic {
+                positive("collision.magic", *m)?;
+            }
         }
     }
     if let Some(g) = s.body_force {

@@ -27,7 +27,8 @@ use solver::fluid::momentum_exchange::SurfaceLinks;
 use solver::fluid::obstacle::solid_mask;
 use solver::fluid::probe;
 use solver::fluid::{
-    Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt, VelocityProfile,
+    default_magic, Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt,
+    VelocityProfile, MRT_ODD_RATIO, TRT_ODD_RATIO,
 };
 use solver::lattice::{equilibrium, CS2, Q};
 use solver::Real;
@@ -217,6 +218,10 @@ pub enum Operator {
     Mrt,
     /// Entropic KBC (Karlin, Bösch & Chikatamarla 2014); no free parameter.
     Kbc,
+    /// TRT and MRT with the rates a scene gets when it pins none ([`solver::fluid::default_magic`]);
+    /// the stability study's maps only, the cases pin Λ = 3/16.
+    TrtDefault,
+    MrtDefault,
 }
 
 impl Operator {
@@ -226,6 +231,8 @@ impl Operator {
             Operator::Trt => "trt",
             Operator::Mrt => "mrt",
             Operator::Kbc => "kbc",
+            Operator::TrtDefault => "trt-default",
+            Operator::MrtDefault => "mrt-default",
         }
     }
 
@@ -236,6 +243,13 @@ impl Operator {
             // Lallemand & Luo's (2000) stable rates for the non-hydrodynamic moments.
             Operator::Mrt => CollisionOperator::Mrt(Mrt::new(tau, 1.64, 1.54, Mrt::<f64>::s_q_from_magic(tau, MAGIC))),
             Operator::Kbc => CollisionOperator::Kbc(Kbc::new(tau)),
+            Operator::TrtDefault => CollisionOperator::Trt(Trt::new(tau, default_magic(tau, TRT_ODD_RATIO))),
+            Operator::MrtDefault => CollisionOperator::Mrt(Mrt::new(
+                tau,
+                1.64,
+                1.54,
+                Mrt::<f64>::s_q_from_magic(tau, default_magic(tau, MRT_ODD_RATIO)),
+            )),
         }
     }
 }

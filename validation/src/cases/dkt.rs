@@ -418,7 +418,7 @@ impl Case for DktPaper {
             duration,
             1,
             CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear),
-            CollisionSpec::Trt { magic: 3.0 / 16.0 },
+            CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
         );
         // Not in the quick variant (`cargo test` time): `settling-paper --quick` tests the coupling.
         let me_pair = if quick {

@@ -142,7 +142,7 @@ impl BedSetup {
             lattice: LatticeSpec { nodes: self.nodes, dx: DX, dt: DT },
             duration: self.duration,
             fluid: FluidSpec { density: RHO_F, viscosity: None, tau: Some(TAU) },
-            collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
+            collision: CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
             precision: Precision::F64,
             body_force: None,
             body_force_profile: None,

@@ -176,7 +176,7 @@ impl SettlingSetup {
 
 /// TRT with Λ = 3/16.
 pub fn trt_magic() -> CollisionSpec {
-    CollisionSpec::Trt { magic: 3.0 / 16.0 }
+    CollisionSpec::Trt { magic: Some(3.0 / 16.0) }
 }
 
 /// "PSM + BGK", "ME + TRT", ... for labels and tables.

@@ -14,13 +14,14 @@ use crate::cases::cylinder_setup::{self, Benchmark, Operator, Precision, RunSpec
 use crate::cases::support::relative_l2;
 use serde::Serialize;
 use solver::fluid::{Bgk, CollisionOperator, Fluid, Kbc, Mrt, Sides, Trt};
-use solver::lattice::{equilibrium, CS2};
+use solver::lattice::{equilibrium, CS2, E, Q};
 use solver::scene::InitialField;
 use solver::Real;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-/// TRT magic parameter and MRT rates used throughout the study (the scene defaults).
+/// TRT magic parameter and MRT rates of the accuracy study (what the cases pin; scenes that
+/// leave Λ out get [`solver::fluid::default_magic`] instead).
 pub const MAGIC: f64 = 3.0 / 16.0;
 pub const MRT_S_E: f64 = 1.64;
 pub const MRT_S_EPS: f64 = 1.54;
@@ -28,7 +29,10 @@ pub const MRT_S_EPS: f64 = 1.54;
 /// The collision operators of the study.
 pub const OPERATORS: [&str; 3] = ["bgk", "trt", "mrt"];
 
-/// The operator `name` ("bgk", "trt", "mrt") at relaxation time `tau`, with the scene defaults.
+/// The Taylor–Green family's operators: the study's and the entropic KBC.
+pub const TG_OPERATORS: [&str; 4] = ["bgk", "trt", "mrt", "kbc"];
+
+/// The operator `name` ("bgk", "trt", "mrt") at relaxation time `tau`, Λ = 3/16 ([`MAGIC`]).
 /// Stability maps only: "trt-1/4" is TRT with the stability choice Λ = 1/4; "trt-odd-1" is TRT
 /// with the odd relaxation time fixed at τ⁻ = 1 (Λ = (τ − ½)/2) instead of a fixed Λ, which
 /// sends τ⁻ to infinity as τ → ½; "mrt-ll" is MRT with Lallemand & Luo's (2000) fixed rates
@@ -129,6 +133,10 @@ pub struct Measurement {
     pub mlups: f64,
     /// Repetitions the timing is the fastest of.
     pub timed_runs: usize,
+    /// KBC only: the range [min, max] of its stabiliser γ over the nodes after the last step
+    /// (γ = 2 is BGK; 2τ where shear and higher-order parts are uncorrelated).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stabiliser: Option<[f64; 2]>,
 }
 
 /// Bytes of the two population buffers of an `nx × ny` lattice in precision `T`.
@@ -215,7 +223,28 @@ fn taylor_green_typed<T: Real>(cfg: &Config, nu: Option<f64>) -> Result<Measurem
         memory_bytes: population_bytes::<T>(n, n),
         mlups: (n * n) as f64 * steps as f64 / step_seconds.max(1e-9) / 1e6,
         timed_runs: 1,
+        stabiliser: kbc_stabiliser_range(&fluid),
     })
+}
+
+/// The range of KBC's stabiliser γ over the nodes, on the populations each node's next collision
+/// sees (pulled across the periodic sides); `None` for the other operators.
+fn kbc_stabiliser_range<T: Real>(fluid: &Fluid<T>) -> Option<[f64; 2]> {
+    let CollisionOperator::Kbc(op) = fluid.operator() else { return None };
+    let (nx, ny) = (fluid.layout().nx() as i32, fluid.layout().ny() as i32);
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    for j in 0..ny {
+        for i in 0..nx {
+            let mut f = [T::ZERO; Q];
+            for (q, fq) in f.iter_mut().enumerate() {
+                let (x, y) = ((i - E[q][0]).rem_euclid(nx), (j - E[q][1]).rem_euclid(ny));
+                *fq = fluid.node_populations(x as usize, y as usize)[q];
+            }
+            let g = op.stabiliser(&f, T::ZERO, T::ZERO, false).to_f64();
+            range = [range[0].min(g), range[1].max(g)];
+        }
+    }
+    Some(range)
 }
 
 /// The exact vortex at t = 0 with its Chapman–Enskog non-equilibrium part (post-collision
@@ -300,6 +329,7 @@ pub fn cylinder(cfg: &Config, f32_time: Option<f64>, initial: Option<&Snapshot>)
             memory_bytes: bytes,
             mlups: r.mlups,
             timed_runs: 1,
+            stabiliser: None,
         },
         physical_time: r.physical_time,
         snapshot: out.snapshot,
@@ -372,8 +402,8 @@ fn settling_typed<T: Real>(cfg: &Config, duration: f64) -> Result<Measurement, S
     let mut scene = setup.scene();
     scene.collision = match cfg.operator {
         "bgk" => CollisionSpec::Bgk,
-        "trt" => CollisionSpec::Trt { magic: MAGIC },
-        _ => CollisionSpec::Mrt { s_e: MRT_S_E, s_eps: MRT_S_EPS, s_q: None, magic: MAGIC },
+        "trt" => CollisionSpec::Trt { magic: Some(MAGIC) },
+        _ => CollisionSpec::Mrt { s_e: MRT_S_E, s_eps: MRT_S_EPS, s_q: None, magic: Some(MAGIC) },
     };
     if cfg.wall == "me-linear" {
         scene.coupling = CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear);
@@ -413,6 +443,7 @@ fn settling_typed<T: Real>(cfg: &Config, duration: f64) -> Result<Measurement, S
         memory_bytes: population_bytes::<T>(nx, ny),
         mlups: (nx * ny) as f64 * total as f64 / step_seconds.max(1e-9) / 1e6,
         timed_runs: 1,
+        stabiliser: None,
     })
 }
 

@@ -100,7 +100,7 @@ impl Setup {
             lattice: LatticeSpec { nodes: self.nodes, dx: DX, dt: DT },
             duration: self.steps as f64 * DT,
             fluid: FluidSpec { density: RHO_F, viscosity: None, tau: Some(TAU) },
-            collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
+            collision: CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
             precision: Precision::F64,
             body_force: None,
             body_force_profile: None,

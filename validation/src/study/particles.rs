@@ -103,7 +103,7 @@ fn scene(
         lattice: LatticeSpec { nodes: [nx, ny], dx: DX, dt: DT },
         duration: steps as f64 * DT,
         fluid: FluidSpec { density: RHO_F, viscosity: None, tau: Some(TAU) },
-        collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
+        collision: CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
         precision: Precision::F64,
         body_force: None,
         body_force_profile: None,

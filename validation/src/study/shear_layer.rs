@@ -6,7 +6,7 @@
 //! spurious modes that make BGK blow up as τ → ½. Started from the equilibrium at ρ = 1.
 
 use serde::Serialize;
-use solver::fluid::{Fluid, Sides};
+use solver::fluid::{CollisionOperator, Fluid, Sides};
 use solver::lattice::CS2;
 
 /// Layer sharpness κ (in units of 1/N).
@@ -48,8 +48,13 @@ impl Outcome {
 /// Runs the shear layer with operator `op` at relaxation time τ and velocity `u` on an
 /// `n × n` lattice for `convective_times` × N/U steps.
 pub fn run(op: &str, n: usize, tau: f64, u: f64, convective_times: f64) -> Outcome {
+    run_operator(super::families::operator::<f64>(op, tau), n, u, convective_times)
+}
+
+/// [`run`] with an operator built by the caller (its τ sets the viscosity).
+pub fn run_operator(op: CollisionOperator<f64>, n: usize, u: f64, convective_times: f64) -> Outcome {
     let steps = (convective_times * n as f64 / u).ceil() as u64;
-    let mut fluid = Fluid::<f64>::new(n, n, super::families::operator::<f64>(op, tau), &Sides::periodic(), None, None);
+    let mut fluid = Fluid::<f64>::new(n, n, op, &Sides::periodic(), None, None);
     let nf = n as f64;
     fluid.initialise(|i, j| {
         let (x, y) = ((i as f64 + 0.5) / nf, (j as f64 + 0.5) / nf);

@@ -15,6 +15,7 @@
 //!   at BGK's bisected limit at every u.
 //! - Particles at the extremes ([`super::particles`]).
 
+use super::families::{self, MRT_S_E, MRT_S_EPS};
 use super::particles::{self, ParticleCase};
 use super::shear_layer::{self, Outcome};
 use super::StudyError;
@@ -24,14 +25,35 @@ use crate::cases::cylinder_setup::{
 use crate::cases::Fidelity;
 use crate::report::{self, format_value, HeatCell, HeatMap};
 use serde::Serialize;
+use solver::fluid::CollisionOperator;
+use solver::scene::CollisionSpec;
+use solver::simulation::collision_operator;
 use std::path::Path;
 
-/// The operators of the shear-layer maps: the scene operators (BGK, TRT and MRT with their
-/// defaults, KBC) and three TRT/MRT rate choices.
-pub const SHEAR_LAYER_OPERATORS: [&str; 7] = ["bgk", "trt", "mrt", "kbc", "trt-1/4", "trt-odd-1", "mrt-ll"];
+/// The operators of the shear-layer maps: the scene operators (BGK, TRT and MRT with the rates
+/// a scene gets when it pins none, KBC), TRT and MRT with Λ = 3/16 fixed (what the cases pin
+/// and the defaults were before the cap), and MRT with Lallemand & Luo's fixed rates.
+pub const SHEAR_LAYER_OPERATORS: [&str; 7] = ["bgk", "trt", "mrt", "kbc", "trt-3/16", "mrt-3/16", "mrt-ll"];
 
-/// The operators of the cylinder maps (its set-up fixes Λ = 3/16).
+/// More TRT rate choices, mapped at full fidelity only: Λ = 1/4 and τ⁻ = 1 fixed.
+pub const SHEAR_LAYER_FULL_EXTRA: [&str; 2] = ["trt-1/4", "trt-odd-1"];
+
+/// The operators of the cylinder maps ("trt" and "mrt": the scene defaults).
 pub const CYLINDER_OPERATORS: [&str; 4] = ["bgk", "trt", "mrt", "kbc"];
+
+/// The shear-layer operator `name` at relaxation time τ: "trt" and "mrt" through the scene's own
+/// construction with no rate given ([`solver::fluid::default_magic`]); "trt-3/16" and
+/// "mrt-3/16" Λ = 3/16 fixed; the rest as in [`super::families::operator`].
+pub fn operator(name: &str, tau: f64) -> CollisionOperator<f64> {
+    let spec = match name {
+        "trt" => CollisionSpec::Trt { magic: None },
+        "mrt" => CollisionSpec::Mrt { s_e: MRT_S_E, s_eps: MRT_S_EPS, s_q: None, magic: None },
+        "trt-3/16" => return families::operator("trt", tau),
+        "mrt-3/16" => return families::operator("mrt", tau),
+        other => return families::operator(other, tau),
+    };
+    collision_operator(&spec, tau)
+}
 
 /// The smallest τ − ½ searched.
 pub const TAU_MINUS_HALF_MIN: f64 = 1e-5;
@@ -186,8 +208,10 @@ pub fn cylinder_cell(op: &str, n: usize, t: f64, u: f64, times: f64) -> Outcome 
     let bench = Benchmark { name: "stability", u_max, u_lattice_ref: u, n_ref: n, ramp: 2.0 * t_conv };
     let operator = match op {
         "bgk" => Operator::Bgk,
-        "mrt" => Operator::Mrt,
+        "trt" => Operator::TrtDefault,
+        "mrt" => Operator::MrtDefault,
         "kbc" => Operator::Kbc,
+        "mrt-3/16" => Operator::Mrt,
         _ => Operator::Trt,
     };
     let spec = RunSpec::new(n, Treatment::Staircase, operator, Precision::F64);
@@ -218,7 +242,10 @@ pub fn cylinder_cell(op: &str, n: usize, t: f64, u: f64, times: f64) -> Outcome 
 
 fn run_cell(test: &str, op: &str, g: &Grid, t: f64, u: f64) -> Outcome {
     match test {
-        "shear-layer" => shear_layer::run(op, g.shear_n, shear_layer::tau(t), u, g.shear_times),
+        "shear-layer" => {
+            let tau = shear_layer::tau(t);
+            shear_layer::run_operator(operator(op, tau), g.shear_n, u, g.shear_times)
+        }
         _ => cylinder_cell(op, g.cylinder_n, t, u, g.cylinder_times),
     }
 }
@@ -270,8 +297,12 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
         tests.push("cylinder");
     }
     for &test in &tests {
-        let ops: &[&'static str] = if test == "shear-layer" { &SHEAR_LAYER_OPERATORS } else { &CYLINDER_OPERATORS };
-        for &op in ops {
+        let mut ops: Vec<&'static str> =
+            if test == "shear-layer" { SHEAR_LAYER_OPERATORS.to_vec() } else { CYLINDER_OPERATORS.to_vec() };
+        if test == "shear-layer" && fidelity == Fidelity::Full {
+            ops.extend(SHEAR_LAYER_FULL_EXTRA);
+        }
+        for op in ops {
             let mut cells = Vec::new();
             for &u in &g.us {
                 let row: Vec<Outcome> = g.taus.iter().map(|&t| run_cell(test, op, &g, t, u)).collect();
@@ -377,7 +408,7 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
             "smallest stable τ − ½: bisection in log(τ − ½) ({} steps) inside the map's bracket, searched down to {}",
             g.bisections, TAU_MINUS_HALF_MIN
         ),
-        "operators: BGK; TRT with Λ = 3/16; MRT (Lallemand & Luo) with s_e = 1.64, s_ε = 1.54, s_q from Λ = 3/16 — the scene defaults; KBC (Karlin, Bösch & Chikatamarla 2014, N1); on the shear layer also TRT with Λ = 1/4 (trt-1/4), TRT with τ⁻ = 1 fixed, i.e. Λ = (τ − ½)/2 (trt-odd-1), and MRT with Lallemand & Luo's fixed rates s_e = 1.64, s_ε = 1.54, s_q = 1.9 (mrt-ll)".into(),
+        "operators: BGK; TRT and MRT (Lallemand & Luo, s_e = 1.64, s_ε = 1.54, s_q from Λ) with the scene defaults, Λ = min(3/16, r (τ − ½)²), i.e. τ⁻ − ½ = min(3/16 ÷ (τ − ½), r (τ − ½)), r = 1 for TRT (BGK's rates below τ = 0.933), 4 for MRT; KBC (Karlin, Bösch & Chikatamarla 2014, N1); on the shear layer also TRT and MRT with Λ = 3/16 fixed (trt-3/16, mrt-3/16: what the cases pin, the defaults before the cap) and MRT with Lallemand & Luo's fixed rates s_e = 1.64, s_ε = 1.54, s_q = 1.9 (mrt-ll); at full fidelity also TRT with Λ = 1/4 (trt-1/4) and with τ⁻ = 1 fixed, i.e. Λ = (τ − ½)/2 (trt-odd-1)".into(),
     ];
     StabilityStudy {
         provenance: None,
