@@ -26,14 +26,28 @@ pub const MACH_LIMIT: f64 = 0.3;
 /// Lattice Mach number above which a scene is run with a warning.
 pub const MACH_WARNING: f64 = 0.1;
 
-/// Largest grid Reynolds number u/ν (lattice units) at which each operator stayed stable in
-/// `lbdem study stability`: the smallest over the double shear layer (64², κ = 80)
-/// and the cylinder channel (10 cells per diameter) at u = 0.05 and 0.1. The maps' stable
-/// boundary runs along τ − ½ ∝ u, i.e. a fixed u/ν; a scene above it is run with a warning.
-/// (BGK, TRT with Λ = 3/16, MRT with the default rates; KBC stayed stable at the smallest
-/// τ − ½ searched, 1e-5, on both tests at u = 0.05 and 0.1 over 20 convective times: its entry
-/// u/ν = 0.05/(1e-5/3) is a lower bound.)
-pub const STABLE_GRID_REYNOLDS: [(&str, f64); 4] = [("bgk", 110.0), ("trt", 12.0), ("mrt", 10.0), ("kbc", 15_000.0)];
+/// Largest grid Reynolds number u/ν = 3u/(τ − ½) (lattice units) at which each operator stayed
+/// stable in `lbdem study stability` at default fidelity (stable: no divergence and, on the
+/// shear layer, kinetic energy never above its start over 20 convective times; the limit in
+/// τ − ½ bisected): the smallest over the double shear layer (64², κ = 80) and the cylinder
+/// channel (10 cells per diameter) at u = 0.05 and 0.1. The maps' stable boundary runs along
+/// τ − ½ ∝ u, i.e. a fixed u/ν; a scene above it is run with a warning.
+/// - BGK: 78, the cylinder at u = 0.05 (τ − ½ = 1.91e-3; shear layer 150 and 181).
+/// - TRT and MRT with the rates a scene gets when it pins none ([`crate::fluid::default_magic`]):
+///   TRT has BGK's rates below τ = 0.933, so BGK's limits; MRT, like KBC, below.
+/// - KBC and MRT with the default rates stayed stable at the smallest τ − ½ searched, 1e-5, on
+///   both tests at u = 0.05 and 0.1: their entry 3 · 0.05 / 1e-5 is a lower bound.
+/// - TRT and MRT with Λ, or MRT with s_q, given: the Λ = 3/16 maps (the cases' value), the
+///   cylinder, TRT at u = 0.05 (τ − ½ = 1.33e-2), MRT at u = 0.1 (3.16e-2); other values are
+///   not mapped.
+pub const STABLE_GRID_REYNOLDS: [(&str, f64); 6] = [
+    ("bgk", 78.0),
+    ("trt", 78.0),
+    ("mrt", 15_000.0),
+    ("kbc", 15_000.0),
+    ("trt with Λ given", 11.0),
+    ("mrt with Λ or s_q given", 9.5),
+];
 
 /// Below this many cells per radius a settling disc's terminal velocity was more than 10 % off
 /// Faxén's in the stability study (12.5 % at 3 cells, 28 % at 2; 7 % at 4).

@@ -249,9 +249,11 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     let (op_name, stable_re) = match &s.collision {
         CollisionSpec::Bgk => STABLE_GRID_REYNOLDS[0],
-        CollisionSpec::Trt { .. } => STABLE_GRID_REYNOLDS[1],
-        CollisionSpec::Mrt { .. } => STABLE_GRID_REYNOLDS[2],
+        CollisionSpec::Trt { magic: None } => STABLE_GRID_REYNOLDS[1],
+        CollisionSpec::Mrt { s_q: None, magic: None, .. } => STABLE_GRID_REYNOLDS[2],
         CollisionSpec::Kbc => STABLE_GRID_REYNOLDS[3],
+        CollisionSpec::Trt { .. } => STABLE_GRID_REYNOLDS[4],
+        CollisionSpec::Mrt { .. } => STABLE_GRID_REYNOLDS[5],
     };
     let grid_reynolds = u_lattice / viscosity_from_tau(tau);
     if grid_reynolds > stable_re {
