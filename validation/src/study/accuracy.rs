@@ -9,7 +9,7 @@
 //! 2-core machine while other jobs run: read them as ±20 %.
 
 use super::error_model::{self, ErrorModel, ModelPoint};
-use super::families::{self, Config, MachScaling, Measurement, CYLINDER_WALLS, OPERATORS, TG_REYNOLDS};
+use super::families::{self, Config, MachScaling, Measurement, CYLINDER_WALLS, OPERATORS, TG_OPERATORS, TG_REYNOLDS};
 use super::pareto;
 use crate::cases::cylinder_setup::Snapshot;
 use crate::cases::Fidelity;
@@ -158,6 +158,43 @@ pub struct AccuracyStudy {
     pub notes: Vec<String>,
 }
 
+/// One line per KBC Taylor–Green scaling: the stabiliser's range at each level, so that the
+/// under-resolved levels' order is read knowing whether the entropic limiter acted there
+/// (γ = 2 would be BGK; near 2τ the higher moments relax at the shear rate's τ-mirror).
+fn kbc_stabiliser_notes(points: &[Point]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut scalings: Vec<(&str, String)> = Vec::new();
+    for p in points.iter().filter(|p| p.case == "taylor-green" && p.config.operator == "kbc") {
+        let key = (p.config.precision, p.config.scaling.label());
+        if !scalings.contains(&(key.0, key.1.clone())) {
+            scalings.push((key.0, key.1));
+        }
+    }
+    for (precision, scaling) in scalings {
+        let levels: Vec<String> = points
+            .iter()
+            .filter(|p| {
+                p.case == "taylor-green"
+                    && p.config.operator == "kbc"
+                    && p.config.precision == precision
+                    && p.config.scaling.label() == scaling
+            })
+            .filter_map(|p| {
+                let m = p.measurement.as_ref()?;
+                let [lo, hi] = m.stabiliser?;
+                Some(format!("N = {} (τ = {:.4}): γ ∈ [{lo:.3}, {hi:.3}]", p.config.n, m.tau))
+            })
+            .collect();
+        if !levels.is_empty() {
+            out.push(format!(
+                "KBC stabiliser on the Taylor–Green levels ({precision}, {scaling}; nodes after the last step): {}",
+                levels.join("; ")
+            ));
+        }
+    }
+    out
+}
+
 /// The Taylor–Green configurations of a fidelity.
 pub fn taylor_green_matrix(fidelity: Fidelity) -> Vec<Config> {
     let (ns, ops, scalings): (Vec<usize>, Vec<&'static str>, Vec<MachScaling>) = match fidelity {
@@ -168,7 +205,7 @@ pub fn taylor_green_matrix(fidelity: Fidelity) -> Vec<Config> {
         ),
         Fidelity::Default | Fidelity::Full => (
             if fidelity == Fidelity::Full { vec![8, 16, 32, 64, 128, 256] } else { vec![8, 16, 32, 64, 128] },
-            OPERATORS.to_vec(),
+            TG_OPERATORS.to_vec(),
             vec![
                 MachScaling::Acoustic { u: 0.1 },
                 MachScaling::Acoustic { u: 0.025 },
@@ -514,7 +551,7 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
         }
     }
 
-    let notes = vec![
+    let mut notes = vec![
         format!(
             "taylor-green: doubly periodic vortex, Re = U₀N/ν = {TG_REYNOLDS}, one e-folding time of the velocity amplitude; Δx = 1/N with N the period in nodes"
         ),
@@ -523,6 +560,7 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
         "Ma = u/c_s with u the lattice velocity scale (U₀ for the vortex, the peak inflow for the cylinder, the FEM terminal velocity for the disc)".into(),
         "wall times are from a shared 2-core machine with other jobs running: ±20 %".into(),
     ];
+    notes.extend(kbc_stabiliser_notes(&points));
     AccuracyStudy {
         provenance: None,
         fidelity: fidelity.name(),
