@@ -34,7 +34,7 @@ fn scene(radius_cells: f64, start_gap_cells: f64, coupling: CouplingSpec) -> Sce
         lattice: LatticeSpec { nodes: [N, N], dx: DX, dt: DT },
         duration: 30.0,
         fluid: FluidSpec { density: RHO_F, viscosity: None, tau: Some(TAU) },
-        collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
+        collision: CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
         precision: Precision::F64,
         body_force: None,
         body_force_profile: None,

@@ -53,7 +53,7 @@ fn main() {
                 5.0,
                 1,
                 CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear),
-                CollisionSpec::Trt { magic: 3.0 / 16.0 },
+                CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
             );
             let r = run_scene_pair(scene, &|_, _| {}).unwrap();
             let c = analyse(&r);
@@ -197,7 +197,7 @@ fn main() {
                 lattice: LatticeSpec { nodes: [64, 64], dx, dt },
                 duration: 30.0,
                 fluid: FluidSpec { density: 1000.0, viscosity: None, tau: Some(1.0) },
-                collision: CollisionSpec::Trt { magic: 3.0 / 16.0 },
+                collision: CollisionSpec::Trt { magic: Some(3.0 / 16.0) },
                 precision: Precision::F64,
                 body_force: None,
                 body_force_profile: None,

@@ -105,14 +105,20 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     match &s.collision {
         CollisionSpec::Bgk | CollisionSpec::Kbc => {}
-        CollisionSpec::Trt { magic } => positive("collision.magic", *magic)?,
+        CollisionSpec::Trt { magic } => {
+            if let Some(m) = magic {
+                positive("collision.magic", *m)?;
+            }
+        }
         CollisionSpec::Mrt { s_e, s_eps, s_q, magic } => {
             in_open("collision.s_e", *s_e, 0.0, 2.0)?;
             in_open("collision.s_eps", *s_eps, 0.0, 2.0)?;
             if let Some(q) = s_q {
                 in_open("collision.s_q", *q, 0.0, 2.0)?;
             }
-            positive("collision.magic", *magic)?;
+            if let Some(m) = magic {
+                positive("collision.magic", *m)?;
+            }
         }
     }
     if let Some(g) = s.body_force {
@@ -280,9 +286,11 @@ pub(super) fn check(s: &Scene, limits: &Limits) -> Result<CheckedScene, SceneErr
     }
     let (op_name, stable_re) = match &s.collision {
         CollisionSpec::Bgk => STABLE_GRID_REYNOLDS[0],
-        CollisionSpec::Trt { .. } => STABLE_GRID_REYNOLDS[1],
-        CollisionSpec::Mrt { .. } => STABLE_GRID_REYNOLDS[2],
+        CollisionSpec::Trt { magic: None } => STABLE_GRID_REYNOLDS[1],
+        CollisionSpec::Mrt { s_q: None, magic: None, .. } => STABLE_GRID_REYNOLDS[2],
         CollisionSpec::Kbc => STABLE_GRID_REYNOLDS[3],
+        CollisionSpec::Trt { .. } => STABLE_GRID_REYNOLDS[4],
+        CollisionSpec::Mrt { .. } => STABLE_GRID_REYNOLDS[5],
     };
     let grid_reynolds = u_lattice / viscosity_from_tau(tau);
     if grid_reynolds > stable_re {

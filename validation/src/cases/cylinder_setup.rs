@@ -218,6 +218,10 @@ pub enum Operator {
     Mrt,
     /// Entropic KBC (Karlin, Bösch & Chikatamarla 2014); no free parameter.
     Kbc,
+    /// TRT and MRT with the rates a scene gets when it pins none ([`solver::fluid::default_magic`]);
+    /// the stability study's maps only, the cases pin Λ = 3/16.
+    TrtDefault,
+    MrtDefault,
 }
 
 impl Operator {
@@ -227,6 +231,8 @@ impl Operator {
             Operator::Trt => "trt",
             Operator::Mrt => "mrt",
             Operator::Kbc => "kbc",
+            Operator::TrtDefault => "trt-default",
+            Operator::MrtDefault => "mrt-default",
         }
     }
 
@@ -235,9 +241,12 @@ impl Operator {
     pub fn collision(self) -> CollisionSpec {
         match self {
             Operator::Bgk => CollisionSpec::Bgk,
-            Operator::Trt => CollisionSpec::Trt { magic: MAGIC },
-            Operator::Mrt => CollisionSpec::Mrt { s_e: 1.64, s_eps: 1.54, s_q: None, magic: MAGIC },
+            Operator::Trt => CollisionSpec::Trt { magic: Some(MAGIC) },
+            Operator::Mrt => CollisionSpec::Mrt { s_e: 1.64, s_eps: 1.54, s_q: None, magic: Some(MAGIC) },
             Operator::Kbc => CollisionSpec::Kbc,
+            // The rates a scene gets when it pins none (the stability study's default rows).
+            Operator::TrtDefault => CollisionSpec::Trt { magic: None },
+            Operator::MrtDefault => CollisionSpec::Mrt { s_e: 1.64, s_eps: 1.54, s_q: None, magic: None },
         }
     }
 }

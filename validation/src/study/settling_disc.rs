@@ -116,8 +116,8 @@ fn settling_typed<T: Real>(cfg: &Config, duration: f64) -> Result<SettlingRun, S
     let mut scene = setup.scene();
     scene.collision = match cfg.operator {
         "bgk" => CollisionSpec::Bgk,
-        "trt" => CollisionSpec::Trt { magic: MAGIC },
-        _ => CollisionSpec::Mrt { s_e: MRT_S_E, s_eps: MRT_S_EPS, s_q: None, magic: MAGIC },
+        "trt" => CollisionSpec::Trt { magic: Some(MAGIC) },
+        _ => CollisionSpec::Mrt { s_e: MRT_S_E, s_eps: MRT_S_EPS, s_q: None, magic: Some(MAGIC) },
     };
     if cfg.wall == "me-linear" {
         scene.coupling = CouplingSpec::momentum_exchange(BounceBackInterpolation::Linear);
