@@ -4,8 +4,8 @@
 use crate::coupling::{CoupledDiscs, CouplingError, PsmParams};
 use crate::fluid::curved::Interpolation;
 use crate::fluid::{
-    default_magic, Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, Shape, SideCondition, Sides, Trt,
-    VelocityProfile, MRT_ODD_RATIO, TRT_ODD_RATIO,
+    default_magic, Bgk, CollisionOperator, Divergence, Fluid, Kbc, Mrt, SideCondition, Sides, Trt, VelocityProfile,
+    MRT_ODD_RATIO, TRT_ODD_RATIO,
 };
 use crate::particles::{
     ContactParams, DemError, DemParams, DemSystem, Disc, Lubrication, Obstacle, Outlet, Periodicity, Removal, Side,
@@ -14,7 +14,7 @@ use crate::particles::{
 use crate::real::Real;
 use crate::scene::{
     BounceBackInterpolation, BoundarySpec, CheckedScene, CollisionSpec, CouplingMethod, Derived, ObstacleSpec,
-    Precision, Scene, TimeProfile, WallTreatment,
+    Precision, Scene, TimeProfile,
 };
 use crate::units::UnitSystem;
 

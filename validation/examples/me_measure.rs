@@ -152,7 +152,9 @@ fn main() {
             let duration: f64 = args[3].parse().unwrap();
             // "trt" (Λ = 3/16) or "trt:Λ".
             let collision = match args[1].strip_prefix("trt") {
-                Some(rest) => CollisionSpec::Trt { magic: rest.trim_start_matches(':').parse().unwrap_or(3.0 / 16.0) },
+                Some(rest) => {
+                    CollisionSpec::Trt { magic: Some(rest.trim_start_matches(':').parse().unwrap_or(3.0 / 16.0)) }
+                }
                 None => CollisionSpec::Bgk,
             };
             let coupling = if args[0] == "me" { me_bgk() } else { CouplingSpec::default() };
@@ -238,7 +240,11 @@ fn main() {
                     vtk: false,
                     vtk_every: None,
                     vtk_format: Default::default(),
+                    state: false,
+                    checkpoint_every: None,
                 },
+                initial_state: None,
+                steady: None,
             };
             let checked = scene.check(&Default::default()).unwrap();
             let mut sim = Simulation::<f64>::from_scene(&checked).unwrap();

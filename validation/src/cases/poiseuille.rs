@@ -32,9 +32,9 @@ fn collision(name: &str, tau: f64) -> CollisionSpec {
     let magic = 3.0 / 16.0;
     match name {
         "bgk" => CollisionSpec::Bgk,
-        "trt" => CollisionSpec::Trt { magic },
-        "mrt-shear" => CollisionSpec::Mrt { s_e: 1.0 / tau, s_eps: 1.0 / tau, s_q: None, magic },
-        _ => CollisionSpec::Mrt { s_e: 1.64, s_eps: 1.54, s_q: None, magic },
+        "trt" => CollisionSpec::Trt { magic: Some(magic) },
+        "mrt-shear" => CollisionSpec::Mrt { s_e: 1.0 / tau, s_eps: 1.0 / tau, s_q: None, magic: Some(magic) },
+        _ => CollisionSpec::Mrt { s_e: 1.64, s_eps: 1.54, s_q: None, magic: Some(magic) },
     }
 }
 

@@ -14,7 +14,7 @@ use crate::cases::cylinder_setup::{self, Benchmark, Operator, Precision, RunSpec
 use crate::cases::support::relative_l2;
 use serde::Serialize;
 use solver::fluid::{Bgk, CollisionOperator, Fluid, Kbc, Mrt, Sides, Trt};
-use solver::lattice::{equilibrium, CS2, E, Q};
+use solver::lattice::{CS2, E, Q};
 use solver::scene::InitialField;
 use solver::Real;
 use std::f64::consts::PI;

@@ -158,6 +158,7 @@ fn settling_typed<T: Real>(cfg: &Config, duration: f64) -> Result<SettlingRun, S
             memory_bytes: population_bytes::<T>(nx, ny),
             mlups: (nx * ny) as f64 * total as f64 / step_seconds.max(1e-9) / 1e6,
             timed_runs: 1,
+            stabiliser: None,
         },
         signed_error,
         terminal,

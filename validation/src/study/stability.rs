@@ -25,10 +25,10 @@ use crate::cases::cylinder_setup::{
 use crate::cases::Fidelity;
 use crate::report::{self, format_value, HeatCell, HeatMap};
 use serde::Serialize;
-use solver::simulation::SimulationError;
 use solver::fluid::CollisionOperator;
 use solver::scene::CollisionSpec;
 use solver::simulation::collision_operator;
+use solver::simulation::SimulationError;
 use std::path::Path;
 
 /// The operators of the shear-layer maps: the scene operators (BGK, TRT and MRT with the rates
