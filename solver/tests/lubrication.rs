@@ -69,7 +69,17 @@ fn scene(radius_cells: f64, start_gap_cells: f64, coupling: CouplingSpec) -> Sce
         gravity: [0.0, -G],
         velocity_scale: Some(0.01 * DX / DT),
         length_scale: None,
-        output: OutputSpec { every: DT, probes: vec![], vtk: false, vtk_every: None, vtk_format: Default::default() },
+        output: OutputSpec {
+            every: DT,
+            probes: vec![],
+            vtk: false,
+            vtk_every: None,
+            vtk_format: Default::default(),
+            state: false,
+            checkpoint_every: None,
+        },
+        initial_state: None,
+        steady: None,
     }
 }
 
