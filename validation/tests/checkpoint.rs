@@ -147,7 +147,12 @@ fn discs_with_springs_resume_bitwise_with_psm() {
 
 #[test]
 fn discs_with_springs_resume_bitwise_with_momentum_exchange() {
-    let dir = straight_and_resumed("me", discs_scene("momentum_exchange"), true);
+    // Momentum exchange refuses a fluid body force, so this run has gravity alone.
+    let mut scene = discs_scene("momentum_exchange");
+    let map = scene.as_object_mut().unwrap();
+    map.remove("body_force");
+    map.remove("body_force_profile");
+    let dir = straight_and_resumed("me", scene, true);
     let _ = std::fs::remove_dir_all(dir);
 }
 
