@@ -28,6 +28,9 @@ pub struct InstructionCount {
     pub ny: usize,
     /// Instructions per node update of `Fluid::step` on one thread (None if not measured).
     pub instructions_per_update: Option<f64>,
+    /// Instructions per cycle of the same steps on the CPU itself, from the hardware counters
+    /// (`perf stat`), when they can be read (None otherwise: valgrind counts no cycles).
+    pub instructions_per_cycle: Option<f64>,
     /// Kernel instance that ran under valgrind.
     pub isa: Option<String>,
     /// Why there is no count, if there is none.
@@ -78,14 +81,16 @@ pub fn valgrind_available() -> bool {
     Command::new("valgrind").arg("--version").output().map(|o| o.status.success()).unwrap_or(false)
 }
 
-/// Counts instructions per update of `precision`/`operator` at `n × n` (one thread).
-pub fn count(precision: &str, operator: &str, n: usize) -> InstructionCount {
+/// Counts instructions per update of `precision`/`operator` at `n × n` (one thread), and
+/// instructions per cycle when `cycles` (the hardware counters work, see [`cycle_counter`]).
+pub fn count(precision: &str, operator: &str, n: usize, cycles: bool) -> InstructionCount {
     let mut result = InstructionCount {
         operator: operator.into(),
         precision: precision.into(),
         nx: n,
         ny: n,
         instructions_per_update: None,
+        instructions_per_cycle: None,
         isa: None,
         note: None,
     };
@@ -96,17 +101,84 @@ pub fn count(precision: &str, operator: &str, n: usize) -> InstructionCount {
         }
         Err(e) => result.note = Some(e),
     }
+    if cycles {
+        match per_cycle(precision, operator, n) {
+            Ok(ipc) => result.instructions_per_cycle = Some(ipc),
+            Err(e) => result.note = Some(result.note.map(|n| format!("{n}; {e}")).unwrap_or(e)),
+        }
+    }
     result
 }
 
-fn count_inner(precision: &str, operator: &str, n: usize) -> Result<(f64, String), String> {
+/// This binary, as the children are started from.
+fn executable() -> Result<std::path::PathBuf, String> {
     // /proc/<pid>/exe still opens this binary if a rebuild has replaced the file meanwhile.
     let proc_exe = std::path::PathBuf::from(format!("/proc/{}/exe", std::process::id()));
-    let exe = if proc_exe.exists() {
-        proc_exe
+    if proc_exe.exists() {
+        Ok(proc_exe)
     } else {
-        std::env::current_exe().map_err(|e| format!("cannot find the running executable: {e}"))?
-    };
+        std::env::current_exe().map_err(|e| format!("cannot find the running executable: {e}"))
+    }
+}
+
+/// The hardware counters of `perf stat`: Ok(how they are read) when user-space cycles and
+/// instructions both count on this machine, else Err(why not) — virtual machines often
+/// expose no performance-monitoring unit.
+pub fn cycle_counter() -> Result<String, String> {
+    let out = Command::new("perf")
+        .args(["stat", "-x,", "-e", "cycles:u,instructions:u", "--", "true"])
+        .output()
+        .map_err(|e| format!("instructions per cycle not counted: perf cannot be started ({e})"))?;
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match parse_perf(&stderr) {
+        Some(_) => Ok("instructions per cycle from `perf stat -e cycles:u,instructions:u` (hardware counters), \
+                       differenced over the same two step counts as the valgrind count"
+            .into()),
+        None => Err(format!(
+            "instructions per cycle not counted: `perf stat -e cycles:u,instructions:u` reads no counters here ({})",
+            stderr.lines().find(|l| l.contains("cycles")).unwrap_or("no cycles line").trim()
+        )),
+    }
+}
+
+/// (cycles, instructions) of `perf stat -x,` output, when both were counted.
+fn parse_perf(stderr: &str) -> Option<(f64, f64)> {
+    let (mut cycles, mut instructions) = (None, None);
+    for l in stderr.lines() {
+        let f: Vec<&str> = l.split(',').collect();
+        if f.len() < 3 {
+            continue;
+        }
+        let v = f[0].trim().parse::<f64>().ok();
+        if f[2].starts_with("cycles") {
+            cycles = v;
+        } else if f[2].starts_with("instructions") {
+            instructions = v;
+        }
+    }
+    Some((cycles?, instructions?))
+}
+
+/// Instructions per cycle of the probe's steps on one thread, from the hardware counters.
+fn per_cycle(precision: &str, operator: &str, n: usize) -> Result<f64, String> {
+    let exe = executable()?;
+    let mut totals = [(0.0, 0.0); 2];
+    for (k, steps) in STEPS.iter().enumerate() {
+        let out = Command::new("perf")
+            .args(["stat", "-x,", "-e", "cycles:u,instructions:u", "--"])
+            .arg(&exe)
+            .arg("bench")
+            .env(PROBE_ENV, format!("{precision}:{operator}:{n}:{steps}"))
+            .env("RAYON_NUM_THREADS", "1")
+            .output()
+            .map_err(|e| format!("cannot run perf: {e}"))?;
+        totals[k] = parse_perf(&String::from_utf8_lossy(&out.stderr)).ok_or("perf counted no cycles")?;
+    }
+    Ok((totals[1].1 - totals[0].1) / (totals[1].0 - totals[0].0))
+}
+
+fn count_inner(precision: &str, operator: &str, n: usize) -> Result<(f64, String), String> {
+    let exe = executable()?;
     let mut totals = [0.0; 2];
     let mut isa = String::new();
     for (k, steps) in STEPS.iter().enumerate() {
@@ -152,5 +224,13 @@ mod tests {
         assert_eq!(parse_refs(s), Some(1_234_567.0));
         assert_eq!(parse_refs("==7== I refs: 42"), Some(42.0));
         assert_eq!(parse_refs("nothing"), None);
+    }
+
+    #[test]
+    fn reads_cycles_and_instructions_of_perf_stat_and_refuses_unsupported_counters() {
+        let ok = "1200000,,cycles:u,1000,100.00,,\n3000000,,instructions:u,1000,100.00,2.50,insn per cycle\n";
+        assert_eq!(parse_perf(ok), Some((1.2e6, 3.0e6)));
+        let vm = "<not supported>,,cycles:u,0,100.00,,\n<not supported>,,instructions:u,0,100.00,,\n";
+        assert_eq!(parse_perf(vm), None);
     }
 }

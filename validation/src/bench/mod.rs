@@ -14,17 +14,24 @@
 //! sizes, precisions and thread counts, and set beside lbdem's BGK step against the same ceilings
 //! (see [`competitor`]).
 //!
+//! The coupled scenes (the paper's settling and DKT scenes) are timed against the bare kernel
+//! at their own size, and 100 discs in the DKT domain part by part ([`coupled`]); the
+//! instructions per update are counted under valgrind, and per cycle where `perf stat` reads
+//! hardware counters ([`instructions`]). The targets are the ([`targets`]).
+//!
 //! Writes `DIR/performance.json`, `DIR/performance.png` (MLUPS against domain size with the
 //! ceilings) and `DIR/sections/performance.md` (appended to `DIR/README.md`).
 
 pub mod bandwidth;
 pub mod competitor;
+pub mod coupled;
 pub mod coupling_cost;
 pub mod discs;
 pub mod instructions;
 mod output;
 pub mod probe;
 mod results;
+pub mod targets;
 pub use results::*;
 
 use crate::report::ReportError;
@@ -386,9 +393,16 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             overheads.push(overhead_group::<f64>(n, threads, pool, &s)?);
         }
     }
+    let coupled = coupled::measure(&pools, s.rounds, 0.5 * s.target, &|m| progress(m, &started))?;
+    progress(&format!("coupling cost of {} discs in the DKT domain, {all} thread(s)", coupled::COST_DISCS), &started);
+    let part_cost = coupled::disc_cost(&all_pool, if quick { 20 } else { 100 })?;
     let disc_cost = discs::measure(quick, &|m| progress(m, &started))?;
     discs::write(&disc_cost, &recorder.finish(), out)?;
     let mut instructions = Vec::new();
+    let cycles = instructions::cycle_counter();
+    let cycle_counter = match &cycles {
+        Ok(how) | Err(how) => how.clone(),
+    };
     if instructions::valgrind_available() {
         let which: Vec<(&str, &str)> = if quick {
             vec![("f64", "bgk")]
@@ -397,7 +411,7 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
         };
         for (p, o) in which {
             progress(&format!("instructions per update under valgrind: {p} {o} {}²", s.cache_n), &started);
-            instructions.push(instructions::count(p, o, s.cache_n));
+            instructions.push(instructions::count(p, o, s.cache_n, cycles.is_ok()));
         }
     } else {
         instructions.push(InstructionCount {
@@ -406,6 +420,7 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             nx: s.cache_n,
             ny: s.cache_n,
             instructions_per_update: None,
+            instructions_per_cycle: None,
             isa: None,
             note: Some("valgrind is not installed; instructions per update were not counted".into()),
         });
@@ -489,13 +504,16 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
         runs,
         instructions,
         overheads,
+        coupled,
+        disc_cost: Some(part_cost),
+        cycle_counter,
         targets: Vec::new(),
         competitor,
         competitor_note,
         comparison,
         wall_seconds: 0.0,
     };
-    report.targets = output::targets(&report, s.cache_n, s.memory_n);
+    report.targets = targets::targets(&report, s.cache_n, s.memory_n);
     report.wall_seconds = started.elapsed().as_secs_f64();
     progress("writing performance.json, performance.png and sections/performance.md", &started);
     output::write(&report, s.cache_n, s.memory_n, out)?;
@@ -510,7 +528,8 @@ pub fn command(quick: bool, compare: Option<Competitor>, out: &Path) -> crate::c
     match run_bench(quick, compare, out) {
         Ok(r) => {
             for t in &r.targets {
-                println!("{:4}  {}: {:.3} (≥ {})", if t.passed { "ok" } else { "MISS" }, t.name, t.value, t.limit);
+                let cmp = if t.comparator == "<=" { "≤" } else { "≥" };
+                println!("{:4}  {}: {:.3} ({cmp} {})", if t.passed { "ok" } else { "MISS" }, t.name, t.value, t.limit);
             }
             if compare.is_some() {
                 println!("lbmpy comparison {}", r.competitor_note);

@@ -1,133 +1,8 @@
-//! The benchmark's targets and its files: `performance.json`, the chart and the
-//! README section.
+//! The benchmark's files: `performance.json`, the chart and the README section.
 
-use super::{BenchError, BenchReport, Target, OPERATORS};
+use super::{BenchError, BenchReport};
 use crate::report::{write_json, write_readme, write_section, Line, LineChart, LineStyle};
 use std::path::Path;
-
-fn target(name: String, value: f64, limit: f64, note: String) -> Target {
-    Target { passed: value.is_finite() && value >= limit, name, value, limit, comparator: ">=".into(), note }
-}
-
-/// The issue's targets, evaluated on the report's medians (the notes add the ratio of the
-/// fastest samples, which interference from other jobs touches least).
-pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> {
-    let all = r.machine.threads;
-    let mlups = |op: &str, p: &str, t: usize, n: usize| r.run(op, p, t, n).map(|x| x.mlups).unwrap_or(f64::NAN);
-    let frac =
-        |op: &str, p: &str, t: usize, n: usize| r.run(op, p, t, n).map(|x| x.fraction_of_ceiling).unwrap_or(f64::NAN);
-    let best = |op: &str, p: &str, t: usize, n: usize| r.run(op, p, t, n).map(|x| x.mlups_max).unwrap_or(f64::NAN);
-    let ceiling = |t: usize| r.ceilings.iter().find(|c| c.threads == t);
-    let mut out = Vec::new();
-
-    let basis = ceiling(all)
-        .map(|c| {
-            format!(
-                "ceiling {:.1} GB/s ({}, {all} threads) ÷ 144 B = {:.1} MLUPS",
-                c.bandwidth_gbs, c.basis, c.mlups_f64
-            )
-        })
-        .unwrap_or_default();
-    out.push(target(
-        format!("f64 BGK, {all} threads, {memory_n}²: fraction of the ceiling"),
-        frac("bgk", "f64", all, memory_n),
-        0.85,
-        basis,
-    ));
-    for op in OPERATORS {
-        out.push(target(
-            format!("{op}, {all} threads, {memory_n}²: f32 / f64 MLUPS"),
-            mlups(op, "f32", all, memory_n) / mlups(op, "f64", all, memory_n),
-            1.7,
-            format!(
-                "half the bytes per update; fastest samples {:.2}",
-                best(op, "f32", all, memory_n) / best(op, "f64", all, memory_n)
-            ),
-        ));
-    }
-    for p in ["f64", "f32"] {
-        // KBC: at most 1.3× BGK's cost per update.
-        for (op, limit) in [("trt", 0.9), ("mrt", 0.75), ("kbc", 1.0 / 1.3)] {
-            out.push(target(
-                format!("{p}, {all} threads, {memory_n}²: {op} / bgk MLUPS"),
-                mlups(op, p, all, memory_n) / mlups("bgk", p, all, memory_n),
-                limit,
-                format!("fastest samples {:.2}", best(op, p, all, memory_n) / best("bgk", p, all, memory_n)),
-            ));
-        }
-    }
-    if all > 1 {
-        let scaling = match (ceiling(1), ceiling(all)) {
-            (Some(a), Some(b)) => b.bandwidth_gbs / a.bandwidth_gbs,
-            _ => f64::NAN,
-        };
-        for p in ["f64", "f32"] {
-            if scaling >= 1.6 {
-                out.push(target(
-                    format!("{p} BGK, {memory_n}²: {all} threads / 1 thread MLUPS"),
-                    mlups("bgk", p, all, memory_n) / mlups("bgk", p, 1, memory_n),
-                    1.6,
-                    format!(
-                        "the bandwidth itself scales ×{scaling:.2}; fastest samples {:.2}",
-                        best("bgk", p, all, memory_n) / best("bgk", p, 1, memory_n)
-                    ),
-                ));
-            } else {
-                out.push(target(
-                    format!(
-                        "{p} BGK, {memory_n}²: fraction of the {all}-thread ceiling / fraction of the 1-thread ceiling"
-                    ),
-                    frac("bgk", p, all, memory_n) / frac("bgk", p, 1, memory_n),
-                    0.95,
-                    format!(
-                        "the bandwidth scales only ×{scaling:.2} from 1 to {all} threads, so the criterion is the same \
-                         fraction of the {all}-thread ceiling (within 5 %); MLUPS ratio {:.2}",
-                        mlups("bgk", p, all, memory_n) / mlups("bgk", p, 1, memory_n)
-                    ),
-                ));
-            }
-        }
-    }
-    let mut threads = vec![1];
-    if all > 1 {
-        threads.push(all);
-    }
-    for p in ["f64", "f32"] {
-        for &t in &threads {
-            let worst = OPERATORS
-                .iter()
-                .map(|op| mlups(op, p, t, cache_n) / mlups(op, p, t, memory_n))
-                .fold(f64::INFINITY, |a, b| if b.is_nan() { f64::NAN } else { a.min(b) });
-            out.push(target(
-                format!("{p}, {t} thread(s): {cache_n}² MLUPS / {memory_n}² MLUPS (worst operator)"),
-                worst,
-                1.0,
-                "the cache-resident size must not be slower".into(),
-            ));
-        }
-    }
-    for o in &r.overheads {
-        let what = format!("{} BGK {}², {} thread(s)", o.precision, o.nx, o.threads);
-        out.push(target(
-            format!("{what}: scene without particles or body force / bare kernel"),
-            o.scene_vs_bare,
-            0.97,
-            format!("fastest samples; medians {:.1} against {:.1} MLUPS", o.scene_mlups, o.bare_kernel_mlups),
-        ));
-        out.push(target(
-            format!("{what}: scene with body force / bare kernel with the forcing term"),
-            o.forced_scene_vs_forced_bare,
-            0.97,
-            format!(
-                "fastest samples; medians {:.1} against {:.1} MLUPS; the term itself costs {:.0} % of the unforced kernel",
-                o.scene_with_body_force_mlups,
-                o.bare_kernel_forced_mlups,
-                100.0 * (1.0 - o.forcing_term_cost)
-            ),
-        ));
-    }
-    out
-}
 
 fn fmt(v: f64, digits: usize) -> String {
     if v.is_finite() {
@@ -281,14 +156,21 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
         ));
     }
     s.push_str(&competitor_section(r));
-    s.push_str(&format!("\n**Instructions per update** (one thread, {cache_n}², counted by valgrind):\n\n"));
-    s.push_str("| operator | precision | instructions / update | kernel instance | note |\n|---|---|---:|---|---|\n");
+    s.push_str(&format!(
+        "\n**Instructions per update** (one thread, {cache_n}², counted by valgrind; {}):\n\n",
+        r.cycle_counter
+    ));
+    s.push_str(
+        "| operator | precision | instructions / update | instructions / cycle | kernel instance | note |\n\
+         |---|---|---:|---:|---|---|\n",
+    );
     for i in &r.instructions {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} |\n",
             i.operator,
             i.precision,
             i.instructions_per_update.map(|v| fmt(v, 1)).unwrap_or_else(|| "—".into()),
+            i.instructions_per_cycle.map(|v| fmt(v, 2)).unwrap_or_else(|| "—".into()),
             i.isa.as_deref().unwrap_or("—"),
             i.note.as_deref().unwrap_or("")
         ));
@@ -321,6 +203,7 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
             fmt(o.cpu_share, 2)
         ));
     }
+    s.push_str(&coupled_section(r));
     s.push_str("\n**Targets**:\n\n| target | value | criterion | result | note |\n|---|---:|---|---|---|\n");
     for t in &r.targets {
         s.push_str(&format!(
@@ -331,6 +214,41 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
             t.limit,
             if t.passed { "pass" } else { "**FAIL**" },
             t.note
+        ));
+    }
+    s
+}
+
+/// The coupled scenes against the bare kernel, and the discs' cost in the DKT domain.
+fn coupled_section(r: &BenchReport) -> String {
+    let mut s = String::from(
+        "\n**Coupled scenes** (f64, BGK, PSM): the paper's settling and drafting–kissing–tumbling scenes \
+         stepped by `Simulation::step`, against the bare kernel on the same number of fluid nodes, \
+         interleaved; ratios of the fastest samples.\n\n\
+         | scene | fluid nodes | discs | DEM sub-steps | threads | bare kernel (MLUPS) | scene (MLUPS) | \
+         scene / bare | median ratio | CPU share |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for c in &r.coupled {
+        s.push_str(&format!(
+            "| {} | {} × {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            c.scene,
+            c.nx,
+            c.ny,
+            c.discs,
+            c.dem_substeps,
+            c.threads,
+            fmt(c.bare_kernel_mlups, 1),
+            fmt(c.scene_mlups, 1),
+            fmt(c.scene_vs_bare, 3),
+            fmt(c.median_ratio, 3),
+            fmt(c.cpu_share, 2)
+        ));
+    }
+    if let Some(c) = &r.disc_cost {
+        s.push_str(&format!(
+            "\n{} discs in the DKT domain ({} nodes, {} covered cells), µs per fluid step (best of three blocks): \
+             bare step {:.0}, solid map {:.0}, PSM overlay {:.0}, DEM (20 sub-steps) {:.0}; coupling / bare step {:.2}.\n",
+            c.discs, c.nodes, c.covered_cells, c.bare_us, c.map_us, c.overlay_us, c.dem_us, c.overhead_fraction
         ));
     }
     s
@@ -431,89 +349,8 @@ fn competitor_section(r: &BenchReport) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::super::targets::fixture::report;
     use super::*;
-    use crate::bench::{Ceiling, Machine, Overhead, Run};
-    use std::collections::BTreeMap;
-
-    fn run(op: &str, p: &str, threads: usize, n: usize, mlups: f64, ceiling_gbs: f64) -> Run {
-        let bytes = if p == "f32" { 72.0 } else { 144.0 };
-        Run {
-            operator: op.into(),
-            precision: p.into(),
-            threads,
-            nx: n,
-            ny: n,
-            mlups,
-            mlups_min: mlups,
-            mlups_max: mlups,
-            samples: 1,
-            cpu_share: 1.0,
-            bytes_per_update: bytes,
-            fraction_of_ceiling: mlups / (ceiling_gbs * 1e3 / bytes),
-            role: String::new(),
-            isa: "avx2".into(),
-            stores: "cached".into(),
-        }
-    }
-
-    fn report(bw1: f64, bw2: f64) -> BenchReport {
-        let mut runs = Vec::new();
-        for (t, bw) in [(1, bw1), (2, bw2)] {
-            for p in ["f64", "f32"] {
-                let scale = if p == "f32" { 2.0 } else { 1.0 } * bw * 1e3 / 144.0;
-                for (op, k) in [("bgk", 0.9), ("trt", 0.88), ("mrt", 0.85), ("kbc", 0.8)] {
-                    runs.push(run(op, p, t, 256, 1.2 * k * scale, bw));
-                    runs.push(run(op, p, t, 2048, k * scale, bw));
-                }
-            }
-        }
-        let ceiling = |threads, bw: f64| Ceiling {
-            threads,
-            bandwidth_gbs: bw,
-            basis: "copy_nt".into(),
-            mlups_f64: bw * 1e3 / 144.0,
-            mlups_f32: bw * 1e3 / 72.0,
-        };
-        BenchReport {
-            quick: false,
-            provenance: crate::provenance::Recorder::start_named("default").finish(),
-            machine: Machine {
-                cpu: "test".into(),
-                threads: 2,
-                isa: "avx2".into(),
-                l3_cache: None,
-                load_average_before: None,
-                load_average_after: None,
-            },
-            bandwidth_gbs: BTreeMap::new(),
-            bandwidth_cpu_share: BTreeMap::new(),
-            bandwidth_array_bytes: 0,
-            ceilings: vec![ceiling(1, bw1), ceiling(2, bw2)],
-            runs,
-            instructions: Vec::new(),
-            overheads: vec![Overhead {
-                precision: "f64".into(),
-                nx: 2048,
-                ny: 2048,
-                threads: 2,
-                bare_kernel_mlups: 100.0,
-                scene_mlups: 98.0,
-                bare_kernel_forced_mlups: 90.0,
-                scene_with_body_force_mlups: 88.0,
-                samples: 1,
-                scene_vs_bare: 0.98,
-                forced_scene_vs_forced_bare: 88.0 / 90.0,
-                forcing_term_cost: 0.9,
-                median_ratios: [0.98, 88.0 / 90.0, 0.9],
-                cpu_share: 1.0,
-            }],
-            targets: Vec::new(),
-            competitor: None,
-            competitor_note: "not run: started without `--compare lbmpy`".into(),
-            comparison: Vec::new(),
-            wall_seconds: 0.0,
-        }
-    }
 
     #[test]
     fn section_says_how_to_run_the_comparison_when_it_did_not_run() {
@@ -542,33 +379,5 @@ mod tests {
         assert!(s.contains("| scalar | vectorized-nt |"), "{s}");
         assert!(s.contains("compile (f32, 1, vectorized): CompileError: a \\| b"), "{s}");
         assert!(chart(&r).lines.iter().any(|l| l.label == "lbmpy best, f64, 2 threads" && l.dashed));
-    }
-
-    #[test]
-    fn targets_follow_the_issue_and_switch_the_thread_criterion_with_bandwidth_scaling() {
-        // Bandwidth that scales: the 2-thread target is the MLUPS ratio.
-        let t = targets(&report(12.0, 22.0), 256, 2048);
-        let get = |t: &[Target], s: &str| t.iter().find(|x| x.name.contains(s)).cloned().unwrap();
-        let frac = get(&t, "fraction of the ceiling");
-        assert!((frac.value - 0.9).abs() < 1e-12 && frac.passed);
-        assert!(get(&t, "bgk, 2 threads, 2048²: f32 / f64").passed);
-        let mrt = get(&t, "f64, 2 threads, 2048²: mrt / bgk");
-        assert!((mrt.value - 0.85 / 0.9).abs() < 1e-12 && mrt.passed);
-        let threads = get(&t, "f64 BGK, 2048²: 2 threads / 1 thread");
-        assert!((threads.value - 22.0 / 12.0).abs() < 1e-12 && threads.passed);
-        assert!(t
-            .iter()
-            .filter(|x| x.name.contains("(worst operator)"))
-            .all(|x| x.passed && (x.value - 1.2).abs() < 1e-9));
-        assert!(t.iter().all(|x| x.passed), "{t:#?}");
-        // Bandwidth that does not scale: the same fraction of each ceiling.
-        let t = targets(&report(16.0, 17.0), 256, 2048);
-        let threads = get(&t, "f64 BGK, 2048²: fraction of the 2-thread ceiling");
-        assert!((threads.value - 1.0).abs() < 1e-12 && threads.passed);
-        // A missing run fails its target rather than passing it.
-        let mut r = report(12.0, 22.0);
-        r.runs.retain(|x| !(x.operator == "trt" && x.precision == "f32"));
-        let t = targets(&r, 256, 2048);
-        assert!(!get(&t, "trt, 2 threads, 2048²: f32 / f64").passed);
     }
 }

@@ -162,12 +162,17 @@ pub struct BareKernelProbe<'p, T: Real> {
 
 impl<'p, T: Real> BareKernelProbe<'p, T> {
     pub fn new(n: usize, tau: f64, forced: bool, pool: &'p ThreadPool, target: f64) -> Self {
-        let layout = Layout::new(n, n);
+        Self::rectangle(n, n, tau, forced, pool, target)
+    }
+
+    /// The same on `nx × ny` interior nodes (the size of a scene it is compared with).
+    pub fn rectangle(nx: usize, ny: usize, tau: f64, forced: bool, pool: &'p ThreadPool, target: f64) -> Self {
+        let layout = Layout::new(nx, ny);
         let mut src = vec![T::ZERO; layout.len()];
-        let k = 2.0 * std::f64::consts::PI / n as f64;
-        for y in -1..=n as isize {
-            for x in -1..=n as isize {
-                let feq = equilibrium::<f64>(1.0, 0.02 * (k * y as f64).sin(), 0.01 * (k * x as f64).cos());
+        let (kx, ky) = (2.0 * std::f64::consts::PI / nx as f64, 2.0 * std::f64::consts::PI / ny as f64);
+        for y in -1..=ny as isize {
+            for x in -1..=nx as isize {
+                let feq = equilibrium::<f64>(1.0, 0.02 * (ky * y as f64).sin(), 0.01 * (kx * x as f64).cos());
                 let node = layout.node(x, y);
                 for (i, f) in feq.iter().enumerate().take(Q) {
                     src[layout.at(i, node)] = T::from_f64(*f);
@@ -248,14 +253,25 @@ impl<'p, T: Real> SceneProbe<'p, T> {
 }}"#
         );
         let scene = Scene::from_json(&json).map_err(|e| BenchError::Scene(e.to_string()))?;
+        let probe = Self::from_scene(&scene, pool, target)?;
+        if probe.sim.particles.is_some() || (probe.sim.fluid.force().is_some() != body_force) {
+            return Err(BenchError::Scene("the bench scene was not assembled as asked".into()));
+        }
+        Ok(probe)
+    }
+
+    /// Any scene, checked without memory or wall-time limits, stepped by `Simulation::step`.
+    pub fn from_scene(scene: &Scene, pool: &'p ThreadPool, target: f64) -> Result<Self, BenchError> {
         let checked = scene
             .check(&Limits { memory_bytes: f64::INFINITY, wall_seconds: f64::INFINITY })
             .map_err(|e| BenchError::Scene(e.to_string()))?;
         let sim = Simulation::<T>::from_scene(&checked).map_err(|e| BenchError::Scene(e.to_string()))?;
-        if sim.particles.is_some() || (sim.fluid.force().is_some() != body_force) {
-            return Err(BenchError::Scene("the bench scene was not assembled as asked".into()));
-        }
         Ok(Self { sim, pool, steps: 0, target })
+    }
+
+    /// The simulation it steps.
+    pub fn simulation(&self) -> &Simulation<T> {
+        &self.sim
     }
 }
 

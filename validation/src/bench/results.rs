@@ -109,6 +109,12 @@ pub struct BenchReport {
     pub runs: Vec<Run>,
     pub instructions: Vec<InstructionCount>,
     pub overheads: Vec<Overhead>,
+    /// The coupled scenes against the bare kernel at their size, per pool.
+    pub coupled: Vec<coupled::CoupledScene>,
+    /// [`coupled::COST_DISCS`] discs in the DKT domain, part by part, on all threads.
+    pub disc_cost: Option<coupling_cost::PartCost>,
+    /// Whether instructions per cycle could be counted, and how (or why not).
+    pub cycle_counter: String,
     pub targets: Vec<Target>,
     /// The competitor's own report (`--compare lbmpy`), when it ran.
     pub competitor: Option<CompetitorReport>,
