@@ -5,7 +5,7 @@
 //! vector register of nodes ([`Pack`]) for [`Collide::collide_block`], the bulk kernel's call.
 //! Both evaluate the same roundings, so every kernel path gives bitwise the same populations.
 
-use super::lanes::{self, Lanes, Pack, PAIRS};
+use super::lanes::{self, each_pair, each_population, Lanes, Pack};
 use crate::lattice::Q;
 use crate::real::Real;
 
@@ -138,13 +138,9 @@ impl<T: Real> Bgk<T> {
         if FORCED {
             let s = lanes::guo_source::<T, V>(ux, uy, fx, fy);
             let c = V::splat(T::ONE - T::from_f64(0.5) * self.omega);
-            for i in 0..Q {
-                f[i] = f[i] + w * (feq[i] - f[i]) + c * s[i];
-            }
+            each_population!(i => f[i] = f[i] + w * (feq[i] - f[i]) + c * s[i]);
         } else {
-            for i in 0..Q {
-                f[i] = f[i] + w * (feq[i] - f[i]);
-            }
+            each_population!(i => f[i] = f[i] + w * (feq[i] - f[i]));
         }
         (rho, ux, uy)
     }
@@ -206,7 +202,7 @@ impl<T: Real> Trt<T> {
         if FORCED {
             f[0] = f[0] + cp * s[0];
         }
-        for (k, (i, j)) in PAIRS.into_iter().enumerate() {
+        each_pair!((k, i, j) => {
             let (p, m) = if CENTRED {
                 // From the equilibrium's own even and odd parts (see `Equilibrium::parts`).
                 let (even, odd) = eq.parts(k);
@@ -224,7 +220,7 @@ impl<T: Real> Trt<T> {
             }
             f[i] = f[i] + di;
             f[j] = f[j] + dj;
-        }
+        });
         (rho, ux, uy)
     }
 }

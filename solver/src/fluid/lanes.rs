@@ -13,6 +13,78 @@ use crate::lattice::{Q, W};
 use crate::real::Real;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+/// `$body` once per population, with `$i` bound to the literals 0, 1, …, 8 in turn. A loop
+/// over the populations (or over [`PAIRS`]) indexes the arrays of registers with a loop
+/// variable until LLVM unrolls it, too late to keep the arrays out of memory: TRT's block
+/// zeroed, stored and reloaded its nine populations and its equilibrium on the stack every
+/// block (68 instructions per f64 update under valgrind, 56 with the loops written out; the
+/// same arithmetic in the same order, so bitwise the same populations).
+macro_rules! each_population {
+    ($i:ident => $body:expr) => {{
+        {
+            let $i: usize = 0;
+            $body;
+        }
+        {
+            let $i: usize = 1;
+            $body;
+        }
+        {
+            let $i: usize = 2;
+            $body;
+        }
+        {
+            let $i: usize = 3;
+            $body;
+        }
+        {
+            let $i: usize = 4;
+            $body;
+        }
+        {
+            let $i: usize = 5;
+            $body;
+        }
+        {
+            let $i: usize = 6;
+            $body;
+        }
+        {
+            let $i: usize = 7;
+            $body;
+        }
+        {
+            let $i: usize = 8;
+            $body;
+        }
+    }};
+}
+pub(crate) use each_population;
+
+/// `$body` once per opposite pair `PAIRS[$k] = ($i, $j)`, with literal indices (see
+/// [`each_population`]).
+macro_rules! each_pair {
+    (($k:ident, $i:ident, $j:ident) => $body:expr) => {{
+        {
+            let ($k, $i, $j): (usize, usize, usize) = (0, 1, 3);
+            $body;
+        }
+        {
+            let ($k, $i, $j): (usize, usize, usize) = (1, 2, 4);
+            $body;
+        }
+        {
+            let ($k, $i, $j): (usize, usize, usize) = (2, 5, 7);
+            $body;
+        }
+        {
+            let ($k, $i, $j): (usize, usize, usize) = (3, 6, 8);
+            $body;
+        }
+    }};
+}
+pub(crate) use each_pair;
+
 /// A number type the collision can run on: one node (`T`) or `W` nodes ([`Pack`]).
 pub trait Lanes<T>:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
@@ -108,9 +180,7 @@ pub fn equilibrium<T: Real, V: Lanes<T>>(rho: V, ux: V, uy: V) -> [V; Q] {
 pub fn equilibrium_stored<T: Real, V: Lanes<T>, const CENTRED: bool>(rho: [V; 2], j: [V; 2], u: [V; 2]) -> [V; Q] {
     let eq = Equilibrium::<T, V, CENTRED>::new(rho, j, u);
     let mut feq = [eq.rest(); Q];
-    for (k, (i, j)) in PAIRS.into_iter().enumerate() {
-        (feq[i], feq[j]) = eq.pair(k);
-    }
+    each_pair!((k, i, j) => (feq[i], feq[j]) = eq.pair(k));
     feq
 }
 
@@ -220,9 +290,7 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> Equilibrium<T, V, CENTRED> {
 pub fn guo_source<T: Real, V: Lanes<T>>(ux: V, uy: V, fx: T, fy: T) -> [V; Q] {
     let g = GuoSource::<T, V>::new(ux, uy, fx, fy);
     let mut s = [g.rest(); Q];
-    for (k, (i, j)) in PAIRS.into_iter().enumerate() {
-        (s[i], s[j]) = g.pair(k);
-    }
+    each_pair!((k, i, j) => (s[i], s[j]) = g.pair(k));
     s
 }
 

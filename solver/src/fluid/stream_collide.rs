@@ -25,7 +25,7 @@
 //!   is bounds-checked inside a step.
 
 use super::collision::Collide;
-use super::lanes::Pack;
+use super::lanes::{each_population, Pack};
 use super::layout::Layout;
 use crate::lattice::{CS2, E, Q};
 use crate::real::Real;
@@ -429,10 +429,15 @@ impl<T: Real> Kernel<T> {
     ) {
         let plane = self.layout.plane();
         let mut n = lo;
-        while n < hi {
-            let b = n.min(hi.saturating_sub(W)).max(row.start).min(row.end - W);
+        // Whole blocks first, so that only the last one is clamped (a clamp per block cost
+        // six instructions).
+        while n + W <= hi {
+            self.block::<C, FORCED, CENTRED, ISA, L, W>(op, n, good, Sink::Store(self.dst.0.add(n), plane));
+            n += W;
+        }
+        if n < hi {
+            let b = hi.saturating_sub(W).max(row.start).min(row.end - W);
             self.block::<C, FORCED, CENTRED, ISA, L, W>(op, b, good, Sink::Store(self.dst.0.add(b), plane));
-            n = b + W;
         }
     }
 
@@ -455,10 +460,10 @@ impl<T: Real> Kernel<T> {
         sink: Sink<T>,
     ) {
         let src = self.src.0 as *const T;
-        let mut f = [Pack([T::ZERO; W]); Q];
-        for (i, fi) in f.iter_mut().enumerate() {
-            fi.0 = src.offset(n as isize + self.offsets[i]).cast::<[T; W]>().read_unaligned();
-        }
+        // Written out population by population, with constant indices from the start (see
+        // `lanes::each_population`).
+        let ld = |i: usize| Pack(src.offset(n as isize + self.offsets[i]).cast::<[T; W]>().read_unaligned());
+        let mut f = [ld(0), ld(1), ld(2), ld(3), ld(4), ld(5), ld(6), ld(7), ld(8)];
         let (rho, u2) = op.collide_block::<W, FORCED, CENTRED>(&mut f, self.fx, self.fy);
         let cs2 = T::from_f64(CS2);
         for (k, g) in good.iter_mut().enumerate() {
@@ -467,9 +472,7 @@ impl<T: Real> Kernel<T> {
         }
         match sink {
             Sink::Store(to, stride) => {
-                for (i, fi) in f.iter().enumerate() {
-                    to.add(i * stride).cast::<[T; W]>().write_unaligned(fi.0);
-                }
+                each_population!(i => to.add(i * stride).cast::<[T; W]>().write_unaligned(f[i].0));
             }
             Sink::Stream(to, plane, head) => {
                 for (i, fi) in f.iter().enumerate() {
