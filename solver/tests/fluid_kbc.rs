@@ -105,6 +105,45 @@ fn at_rest_the_stabiliser_is_two_tau_and_at_tau_one_kbc_is_bgk() {
     assert!((g - 1.2).abs() > 1e-3, "γ = {g}");
 }
 
+/// γ from Karlin et al.'s formula without bounds, ⟨X|Y⟩ = Σ X_i Y_i / f_i^eq (unforced).
+fn unbounded_gamma(f: &[f64; Q], tau: f64) -> f64 {
+    let (rho, jx, jy) = moments(f);
+    let feq = equilibrium(rho, jx / rho, jy / rho);
+    let d: [f64; Q] = std::array::from_fn(|i| f[i] - feq[i]);
+    let (n4, p4) = ((d[1] + d[3] - d[2] - d[4]) / 4.0, (d[5] - d[6] + d[7] - d[8]) / 4.0);
+    let ds = [0.0, n4, -n4, n4, -n4, p4, -p4, p4, -p4];
+    let (mut sh, mut hh) = (0.0, 0.0);
+    for i in 0..Q {
+        sh += ds[i] * (d[i] - ds[i]) / feq[i];
+        hh += (d[i] - ds[i]).powi(2) / feq[i];
+    }
+    2.0 * tau - (2.0 - 2.0 * tau) * sh / hh
+}
+
+#[test]
+fn the_stabiliser_stays_in_zero_to_two_over_beta_where_the_formula_leaves_it() {
+    // Equilibrium plus a shear and a higher-order part (the fourth moment A: +a on f_0, −a/2 on
+    // the axes, +a/4 on the diagonals, no mass, momentum or stress) 1e4 times smaller: the
+    // ratio ⟨Δs|Δh⟩/⟨Δh|Δh⟩ puts the formula's γ far outside [0, 2/β] = [0, 4τ], with either
+    // sign of a; the operator uses the nearer bound, so βγ ∈ [0, 2].
+    let tau = 0.55;
+    let mut seen = [false; 2];
+    for a in [2e-7, -2e-7] {
+        let mut f = equilibrium_plus_shear(1.0, 0.06, 0.03, 2e-3, -1e-3);
+        let h = [a, -a / 2.0, -a / 2.0, -a / 2.0, -a / 2.0, a / 4.0, a / 4.0, a / 4.0, a / 4.0];
+        for i in 0..Q {
+            f[i] += h[i];
+        }
+        let free = unbounded_gamma(&f, tau);
+        assert!(!(0.0..=4.0 * tau).contains(&free), "a = {a}: the formula gives γ = {free}");
+        let g = Kbc::<f64>::new(tau).stabiliser(&f, 0.0, 0.0, false);
+        let bound = if free < 0.0 { 0.0 } else { 4.0 * tau };
+        assert_eq!(g, bound, "a = {a}: formula {free}");
+        seen[(free < 0.0) as usize] = true;
+    }
+    assert!(seen[0] && seen[1], "both bounds reached: {seen:?}");
+}
+
 /// The decaying Taylor–Green vortex (diffusive scaling, one e-folding time) with KBC at
 /// relaxation time τ and amplitude u0 on n × n, initialised with the Chapman–Enskog
 /// non-equilibrium. Returns the relative L2 velocity error and the range of γ over the final
@@ -177,6 +216,27 @@ fn taylor_green_converges_at_second_order() {
     }
     // Least-squares slope of ln e against ln N over all five levels (pairwise, the measured
     // orders are 2.15, 1.98, 1.96, 2.15: the fit, not each pair, is what is asserted).
+    let m = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / m, pts.iter().map(|p| p.1).sum::<f64>() / m);
+    let order =
+        -pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    assert!((1.9..=2.1).contains(&order), "observed order {order}");
+}
+
+#[test]
+fn taylor_green_at_the_accuracy_studys_diffusive_scaling_converges_at_second_order() {
+    // The accuracy study's KBC family: U₀ = 0.1 at N = 16, U₀ ∝ 1/N, Re = U₀N/ν = 100, so
+    // τ = 0.548 at every level and Ma = 0.35 at N = 8. γ ∈ [1.28, 1.48] at N = 8, then spreads
+    // over [0.01, 2.19] (median 1.7, the bound 2/β = 2.19 on 12 % of the nodes). Measured orders between
+    // successive levels 1.83, 1.86, 1.99, 2.00 (BGK's: 2.06, 1.91, 1.92, 2.04), the
+    // least-squares order over N = 8…128 1.92: that fit is the target, 1.9–2.1.
+    let mut pts = Vec::new();
+    for n in [8usize, 16, 32, 64, 128] {
+        let (e, gmin, gmax) = taylor_green(n, 0.548, 0.1 * 16.0 / n as f64);
+        // The stabiliser acts at every level, N = 8 included (measured γ_min 1.28 there).
+        assert!(gmin < 1.5, "N = {n}: γ ∈ [{gmin}, {gmax}]");
+        pts.push(((n as f64).ln(), e.ln()));
+    }
     let m = pts.len() as f64;
     let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / m, pts.iter().map(|p| p.1).sum::<f64>() / m);
     let order =

@@ -18,11 +18,47 @@
 //! Guo forcing enters as in the other operators: with the source S_i and u shifted by F/(2ρ),
 //! BGK's f + ω(f^eq − f) + (1 − ω/2) S equals f − ω Δ + S with Δ = f − f^eq + S/2; KBC
 //! splits that Δ (whose mass and momentum vanish) and keeps the + S.
+//!
+//! γ is kept in [0, 2/β], so the higher-order part is never amplified by a collision:
+//! Δh' = (1 − βγ) Δh with |1 − βγ| ≤ 1, the condition every relaxation rate βγ ∈ [0, 2] of a
+//! multi-relaxation operator meets for linear stability (Lallemand & Luo 2000). The formula
+//! leaves that range where Δh is small against Δs (measured on the Taylor–Green vortex, 128²,
+//! τ = 0.548: γ ∈ [−1.5, 6.6] on 0.1 % of the nodes, where |Δh|/|Δs| ≈ 2e-4 to 6e-4), a
+//! ratio of products 1e13 times above their round-off, so not noise, but a first-order
+//! estimate whose Δh' (bounded by (2β − 1)|Δs|) grows past Δh itself there.
+//!
+//! Written once over [`Lanes`] like BGK, TRT and MRT: the bulk kernel runs it on a vector
+//! register of nodes, with the entropic products weighted by opposite-pair products of the
+//! equilibrium instead of nine divisions.
 
 use super::collision::Collide;
-use super::forcing::guo_source;
-use crate::lattice::{moments, E, Q, W};
+use super::lanes::{self, Lanes, Pack};
+use crate::lattice::Q;
 use crate::real::Real;
+
+/// Lane-wise selection, which [`Lanes`] does not have: the stabiliser's fallback and bounds.
+pub trait Choose<T>: Lanes<T> {
+    /// `yes` in the lanes where `a > b`, `no` in the others (a NaN lane takes `no`).
+    fn choose_gt(a: Self, b: Self, yes: Self, no: Self) -> Self;
+}
+
+impl<T: Real> Choose<T> for T {
+    #[inline(always)]
+    fn choose_gt(a: T, b: T, yes: T, no: T) -> T {
+        if a > b {
+            yes
+        } else {
+            no
+        }
+    }
+}
+
+impl<T: Real, const N: usize> Choose<T> for Pack<T, N> {
+    #[inline(always)]
+    fn choose_gt(a: Self, b: Self, yes: Self, no: Self) -> Self {
+        Pack(std::array::from_fn(|k| if a.0[k] > b.0[k] { yes.0[k] } else { no.0[k] }))
+    }
+}
 
 /// The entropic KBC operator (N1 decomposition), shear rate 1/τ.
 #[derive(Clone, Copy, Debug)]
@@ -52,70 +88,88 @@ impl<T: Real> Kbc<T> {
     pub fn stabiliser(&self, f: &[T; Q], fx: T, fy: T, forced: bool) -> T {
         let mut g = *f;
         if forced {
-            self.relax::<true>(&mut g, fx, fy).3
+            self.relax::<T, true, false>(&mut g, fx, fy).3
         } else {
-            self.relax::<false>(&mut g, fx, fy).3
+            self.relax::<T, false, false>(&mut g, fx, fy).3
         }
     }
 
-    /// The collision, returning (ρ, u_x, u_y, γ).
+    /// The collision on populations in the stored form (zero-centred when `CENTRED`),
+    /// returning (ρ, u_x, u_y, γ).
     #[inline(always)]
-    fn relax<const FORCED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T, T) {
-        let (rho, jx, jy) = moments(f);
-        let inv = T::ONE / rho;
+    fn relax<V: Choose<T>, const FORCED: bool, const CENTRED: bool>(
+        &self,
+        f: &mut [V; Q],
+        fx: T,
+        fy: T,
+    ) -> (V, V, V, V) {
+        let c = |x: f64| V::splat(T::from_f64(x));
         let h = T::from_f64(0.5);
-        let (ux, uy) = if FORCED { ((jx + h * fx) * inv, (jy + h * fy) * inv) } else { (jx * inv, jy * inv) };
-        // f^eq_i = w_i ρ g_i; the g_i also weight the entropic products below.
-        let (c3, c45) = (T::from_f64(3.0), T::from_f64(4.5));
-        let usq = T::from_f64(1.5) * (ux * ux + uy * uy);
-        let mut g = [T::ZERO; Q];
-        let mut feq = [T::ZERO; Q];
+        let (m0, jx, jy) = lanes::moments_stored::<T, V, CENTRED>(f);
+        let (rho, drho) = if CENTRED { (c(1.0) + m0, m0) } else { (m0, m0) };
+        let inv = c(1.0) / rho;
+        let (jx, jy) = if FORCED { (jx + V::splat(h * fx), jy + V::splat(h * fy)) } else { (jx, jy) };
+        let (ux, uy) = (jx * inv, jy * inv);
+        let feq = lanes::equilibrium_stored::<T, V, CENTRED>([rho, drho], [jx, jy], [ux, uy]);
+        let s = if FORCED { lanes::guo_source::<T, V>(ux, uy, fx, fy) } else { [rho; Q] };
+        let mut d = [rho; Q];
         for i in 0..Q {
-            let eu = T::from_f64(E[i][0] as f64) * ux + T::from_f64(E[i][1] as f64) * uy;
-            g[i] = T::ONE + c3 * eu + c45 * eu * eu - usq;
-            feq[i] = T::from_f64(W[i]) * rho * g[i];
-        }
-        let s = if FORCED { guo_source(ux, uy, fx, fy) } else { [T::ZERO; Q] };
-        let mut d = [T::ZERO; Q];
-        for i in 0..Q {
-            d[i] = if FORCED { f[i] - feq[i] + h * s[i] } else { f[i] - feq[i] };
+            d[i] = if FORCED { f[i] - feq[i] + V::splat(h) * s[i] } else { f[i] - feq[i] };
         }
         // Shear part: N/4 on ±x, −N/4 on ±y, ±Π_xy/4 on the diagonals (Karlin et al. 2014).
-        let q = T::from_f64(0.25);
-        let n4 = q * (d[1] + d[3] - d[2] - d[4]);
-        let p4 = q * (d[5] - d[6] + d[7] - d[8]);
-        let ds = [T::ZERO, n4, -n4, n4, -n4, p4, -p4, p4, -p4];
-        let mut dh = [T::ZERO; Q];
-        for i in 0..Q {
+        let n4 = c(0.25) * ((d[1] + d[3]) - (d[2] + d[4]));
+        let p4 = c(0.25) * ((d[5] + d[7]) - (d[6] + d[8]));
+        let ds = [c(0.0), n4, -n4, n4, -n4, p4, -p4, p4, -p4];
+        let mut dh = d;
+        for i in 1..Q {
             dh[i] = d[i] - ds[i];
         }
-        // ⟨X|Y⟩ = Σ X_i Y_i / (w_i ρ g_i). Only the ratio of two products enters γ, so both are
-        // multiplied by ρ Π g_j: the weights become c_i = Π_{j≠i} g_j (prefix × suffix
-        // products) and one division remains instead of nine (divisions set the kernel's cost).
-        let mut pre = [T::ONE; Q];
+        // ⟨X|Y⟩ = Σ X_i Y_i / (w_i ρ g_i), f^eq_i = w_i ρ g_i. Only the ratio of two products
+        // enters γ, so both are multiplied by ρ Π g_j: the weights become Π_{j≠i} g_j / w_i,
+        // from the pair products g_i g_ī (one division for γ instead of nine).
+        let usq = c(1.5) * (ux * ux + uy * uy);
+        let g0 = c(1.0) - usq;
+        let pair = |eu: V| {
+            let (a, b) = (c(3.0) * eu, c(4.5) * eu * eu);
+            (c(1.0) + a + b - usq, c(1.0) - a + b - usq)
+        };
+        let ((g1, g3), (g2, g4)) = (pair(ux), pair(uy));
+        let ((g5, g7), (g6, g8)) = (pair(ux + uy), pair(uy - ux));
+        let (q13, q24, q57, q68) = (g1 * g3, g2 * g4, g5 * g7, g6 * g8);
+        let (qa, qd) = (q13 * q24, q57 * q68);
+        let all = qa * qd;
+        // Π over the other pairs times g_0 / w_i (1/w_i = 9 on the axes, 36 on the diagonals).
+        let (qdga, qagd) = (qd * (g0 * c(9.0)), qa * (g0 * c(36.0)));
+        let (m13, m24, m57, m68) = (q24 * qdga, q13 * qdga, q68 * qagd, q57 * qagd);
+        let wt = [all * c(2.25), g3 * m13, g4 * m24, g1 * m13, g2 * m24, g7 * m57, g8 * m68, g5 * m57, g6 * m68];
+        let t: [V; Q] = std::array::from_fn(|i| wt[i] * dh[i]);
+        let mut hh = t[0] * dh[0];
         for i in 1..Q {
-            pre[i] = pre[i - 1] * g[i - 1];
+            hh = hh + t[i] * dh[i];
         }
-        let mut suf = T::ONE;
-        let (mut sh, mut hh) = (T::ZERO, T::ZERO);
-        for i in (0..Q).rev() {
-            let c = pre[i] * suf * T::from_f64(1.0 / W[i]);
-            suf *= g[i];
-            sh += ds[i] * dh[i] * c;
-            hh += dh[i] * dh[i] * c;
+        let sh = n4 * ((t[1] + t[3]) - (t[2] + t[4])) + p4 * ((t[5] + t[7]) - (t[6] + t[8]));
+        // Π g_j = g_0 · all; ⟨Δh|Δh⟩ > floor · ρ  ⟺  hh > floor · ρ² Π g_j.
+        let threshold = V::splat(self.floor) * (rho * rho) * (g0 * all);
+        let denom = V::choose_gt(hh, threshold, hh, c(1.0));
+        let two_tau = V::splat(self.two_tau);
+        let entropic = two_tau - V::splat(T::from_f64(2.0) - self.two_tau) * (sh / denom);
+        let gamma = V::choose_gt(hh, threshold, entropic, c(2.0));
+        // βγ ∈ [0, 2]: γ ∈ [0, 2/β] (see the module documentation).
+        let hi = V::splat(T::from_f64(2.0) * self.two_tau);
+        let gamma = V::choose_gt(gamma, hi, hi, gamma);
+        let gamma = V::choose_gt(c(0.0), gamma, c(0.0), gamma);
+        // f − ω Δs − (ω/2) γ Δh = f − ωh Δ − (ω − ωh) Δs with ωh = ωγ/2.
+        let w = V::splat(self.omega);
+        let wh = V::splat(h * self.omega) * gamma;
+        let (a, b) = ((w - wh) * n4, (w - wh) * p4);
+        let shear = [c(0.0), a, -a, a, -a, b, -b, b, -b];
+        f[0] = f[0] - wh * d[0];
+        for i in 1..Q {
+            f[i] = f[i] - wh * d[i] - shear[i];
         }
-        // suf is now Π g_j; ⟨Δh|Δh⟩ > floor · ρ  ⟺  hh > floor · ρ² Π g_j.
-        // Branch-free: both lanes are computed and one is selected, so blocks stay vectorised.
-        let active = hh > self.floor * rho * rho * suf;
-        let denom = if active { hh } else { T::ONE };
-        let entropic = self.two_tau - (T::from_f64(2.0) - self.two_tau) * (sh / denom);
-        let gamma = if active { entropic } else { T::from_f64(2.0) };
-        let w = self.omega;
-        let wh = h * w * gamma;
-        for i in 0..Q {
-            f[i] = f[i] - w * ds[i] - wh * dh[i];
-            if FORCED {
-                f[i] += s[i];
+        if FORCED {
+            for i in 0..Q {
+                f[i] = f[i] + s[i];
             }
         }
         (rho, ux, uy, gamma)
@@ -125,7 +179,24 @@ impl<T: Real> Kbc<T> {
 impl<T: Real> Collide<T> for Kbc<T> {
     #[inline(always)]
     fn collide<const FORCED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T) {
-        let (rho, ux, uy, _) = self.relax::<FORCED>(f, fx, fy);
+        let (rho, ux, uy, _) = self.relax::<T, FORCED, false>(f, fx, fy);
         (rho, ux, uy)
+    }
+
+    #[inline(always)]
+    fn collide_stored<const FORCED: bool, const CENTRED: bool>(&self, f: &mut [T; Q], fx: T, fy: T) -> (T, T, T) {
+        let (rho, ux, uy, _) = self.relax::<T, FORCED, CENTRED>(f, fx, fy);
+        (rho, ux, uy)
+    }
+
+    #[inline(always)]
+    fn collide_block<const N: usize, const FORCED: bool, const CENTRED: bool>(
+        &self,
+        f: &mut [Pack<T, N>; Q],
+        fx: T,
+        fy: T,
+    ) -> (Pack<T, N>, Pack<T, N>) {
+        let (rho, ux, uy, _) = self.relax::<Pack<T, N>, FORCED, CENTRED>(f, fx, fy);
+        (rho, ux * ux + uy * uy)
     }
 }

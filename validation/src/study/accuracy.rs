@@ -197,8 +197,50 @@ fn kbc_stabiliser_notes(points: &[Point]) -> Vec<String> {
                 levels.join("; ")
             ));
         }
+        let errors: Vec<(usize, f64)> = points
+            .iter()
+            .filter(|p| {
+                p.case == "taylor-green"
+                    && p.config.operator == "kbc"
+                    && p.config.precision == precision
+                    && p.config.scaling.label() == scaling
+            })
+            .filter_map(|p| Some((p.config.n, p.measurement.as_ref()?.error)))
+            .collect();
+        if let Some(o) = observed_orders(&errors) {
+            out.push(format!(
+                "KBC observed order on Taylor–Green ({precision}, {scaling}): {} between successive levels, {:.2} by least squares over N = {}…{}",
+                o.pairwise.iter().map(|p| format!("{p:.2}")).collect::<Vec<_>>().join(", "),
+                o.fit,
+                errors[0].0,
+                errors[errors.len() - 1].0
+            ));
+        }
     }
     out
+}
+
+/// Observed orders of a convergence series: between successive levels and the least-squares
+/// slope of ln e against ln N over all of them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObservedOrders {
+    pub pairwise: Vec<f64>,
+    pub fit: f64,
+}
+
+/// [`ObservedOrders`] of (N, error) pairs in increasing N; `None` below two finite levels.
+pub fn observed_orders(levels: &[(usize, f64)]) -> Option<ObservedOrders> {
+    let pts: Vec<(f64, f64)> =
+        levels.iter().filter(|(_, e)| e.is_finite() && *e > 0.0).map(|(n, e)| ((*n as f64).ln(), e.ln())).collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    let pairwise = pts.windows(2).map(|w| -(w[1].1 - w[0].1) / (w[1].0 - w[0].0)).collect();
+    let m = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / m, pts.iter().map(|p| p.1).sum::<f64>() / m);
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    Some(ObservedOrders { pairwise, fit: -sxy / sxx })
 }
 
 fn push_point(points: &mut Vec<Point>, case: &str, measure: &str, cfg: Config, r: Result<Measurement, String>) {
@@ -498,5 +540,22 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
         settling_orders: Vec::new(),
         not_available,
         notes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::observed_orders;
+
+    #[test]
+    fn observed_orders_of_a_power_law_and_of_a_floor() {
+        let e2: Vec<(usize, f64)> = [8usize, 16, 32, 64].iter().map(|&n| (n, 3.0 / (n * n) as f64)).collect();
+        let o = observed_orders(&e2).expect("four levels");
+        assert!(o.pairwise.iter().all(|p| (p - 2.0).abs() < 1e-12) && (o.fit - 2.0).abs() < 1e-12, "{o:?}");
+        // A floor from the third level on: the last pair's order is 0 and the fit lies between.
+        let o = observed_orders(&[(8, 4e-2), (16, 1e-2), (32, 2.5e-3), (64, 2.5e-3)]).expect("levels");
+        assert!((o.pairwise[0] - 2.0).abs() < 1e-12 && o.pairwise[2].abs() < 1e-12, "{o:?}");
+        assert!(o.fit > 0.5 && o.fit < 2.0, "{o:?}");
+        assert!(observed_orders(&[(8, 1e-2)]).is_none());
     }
 }
