@@ -3,11 +3,11 @@
 //! usage: ipu_lab f32|f64 bgk|trt|mrt forced|free cached|nt N STEPS
 #![allow(clippy::all)]
 use solver::fluid::stream_collide::{stream_collide_with, Isa, KernelConfig, Stores};
-use solver::fluid::{Bgk, Collide, Layout, Mrt, Trt};
+use solver::fluid::{Bgk, CollisionOperator, Layout, Mrt, Trt};
 use solver::lattice::equilibrium;
 use solver::Real;
 
-fn run<T: Real, C: Collide<T>, const F: bool>(op: C, stores: Stores, n: usize, steps: usize) {
+fn run<T: Real, C: Into<CollisionOperator<T>>, const F: bool>(op: C, stores: Stores, n: usize, steps: usize) {
     let layout = Layout::new(n, n);
     let mut a = vec![T::ZERO; layout.len()];
     for y in -1..=n as isize {
@@ -19,6 +19,7 @@ fn run<T: Real, C: Collide<T>, const F: bool>(op: C, stores: Stores, n: usize, s
             }
         }
     }
+    let op: CollisionOperator<T> = op.into();
     let mut b = a.clone();
     let mut cfg = KernelConfig::auto::<T>(&layout);
     cfg.stores = stores;
@@ -26,7 +27,7 @@ fn run<T: Real, C: Collide<T>, const F: bool>(op: C, stores: Stores, n: usize, s
     let (fx, fy) = (T::from_f64(1e-6), T::from_f64(-1e-6));
     for s in 0..steps {
         let (src, dst) = if s % 2 == 0 { (&a, &mut b) } else { (&b, &mut a) };
-        let r = stream_collide_with::<T, C, F>(src, dst, &layout, &op, fx, fy, cfg);
+        let r = stream_collide_with(src, dst, &layout, &op, F.then_some([fx, fy]), cfg);
         assert!(r.is_none());
     }
     println!("isa={} stores={:?}", cfg.isa.name(), cfg.stores);

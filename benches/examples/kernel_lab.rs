@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use solver::fluid::boundary::{apply_links, build_links};
 use solver::fluid::stream_collide::{stream_collide_with, Isa as PIsa, KernelConfig, Stores};
-use solver::fluid::{Bgk, Collide, Layout, Sides};
+use solver::fluid::{Bgk, Collide, CollisionOperator, Layout, Sides};
 use solver::lattice::{equilibrium, CS2, E, Q};
 use solver::Real;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -360,7 +360,7 @@ fn run<T: Real>(nx: usize, threads: usize, reps: usize, variants: &[String], shi
     }
 }
 
-fn run_op<T: Real, C: Collide<T>>(
+fn run_op<T: Real, C: Collide<T> + Into<CollisionOperator<T>> + Copy>(
     nx: usize,
     threads: usize,
     reps: usize,
@@ -368,6 +368,7 @@ fn run_op<T: Real, C: Collide<T>>(
     shift_bytes: usize,
     op: C,
 ) {
+    let whole: CollisionOperator<T> = op.into();
     let mut l = Layout::new(nx, nx);
     if let Ok(m) = std::env::var("PLANE_MOD") {
         let m: usize = m.parse().unwrap();
@@ -454,7 +455,7 @@ fn run_op<T: Real, C: Collide<T>>(
                             if parts.len() > 3 {
                                 cfg.rows_per_task = parts[3].parse().unwrap();
                             }
-                            stream_collide_with::<T, _, false>(src, dst, &l, &op, T::ZERO, T::ZERO, cfg)
+                            stream_collide_with(src, dst, &l, &whole, None, cfg)
                         }
                         _ => panic!("variant {v}"),
                     };

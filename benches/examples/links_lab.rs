@@ -4,7 +4,7 @@
 use solver::fluid::boundary::{apply_links, build_links};
 use solver::fluid::link_plan::LinkPlan;
 use solver::fluid::stream_collide::stream_collide;
-use solver::fluid::{Bgk, Layout, Sides};
+use solver::fluid::{Bgk, CollisionOperator, Layout, Sides};
 use std::time::Instant;
 
 fn main() {
@@ -16,7 +16,7 @@ fn main() {
     let plan = LinkPlan::new(links.clone());
     let mut f = vec![1.0f64; layout.len()];
     let mut g = f.clone();
-    let op = Bgk::<f64>::new(0.8);
+    let op: CollisionOperator<f64> = Bgk::new(0.8).into();
     let reps = 2000;
     let (mut t_links, mut t_plan, mut t_step) = (vec![], vec![], vec![]);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
@@ -34,7 +34,7 @@ fn main() {
             t_plan.push(t.elapsed().as_secs_f64() / reps as f64 * 1e6);
             let t = Instant::now();
             for _ in 0..reps / 10 {
-                std::hint::black_box(stream_collide::<f64, Bgk<f64>, false>(&f, &mut g, &layout, &op, 0.0, 0.0));
+                std::hint::black_box(stream_collide(&f, &mut g, &layout, &op, None));
             }
             t_step.push(t.elapsed().as_secs_f64() / (reps / 10) as f64 * 1e6);
         }

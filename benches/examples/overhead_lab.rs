@@ -13,7 +13,7 @@ fn main() {
     let layout = *fluid.layout();
     let mut src = fluid.populations().to_vec();
     let mut dst = src.clone();
-    let op = Bgk::<f64>::new(0.8);
+    let op = CollisionOperator::Bgk(Bgk::<f64>::new(0.8));
     let (mut tf, mut tb) = (vec![], vec![]);
     pool.install(|| {
         for r in 0..rounds {
@@ -24,9 +24,7 @@ fn main() {
                     if which == 0 {
                         fluid.step().unwrap();
                     } else {
-                        std::hint::black_box(stream_collide::<f64, Bgk<f64>, false>(
-                            &src, &mut dst, &layout, &op, 0.0, 0.0,
-                        ));
+                        std::hint::black_box(stream_collide(&src, &mut dst, &layout, &op, None));
                         std::mem::swap(&mut src, &mut dst);
                     }
                 }

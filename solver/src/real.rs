@@ -5,7 +5,8 @@ use std::iter::Sum;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// Precision of the fluid populations. Everything the kernels do is written once over this
-/// trait; macroscopic outputs are returned as `f64`.
+/// trait; macroscopic outputs are returned as `f64`. The kernel's instances for each precision
+/// are compiled in this crate ([`KernelPrecision`](crate::fluid::stream_collide::KernelPrecision)).
 pub trait Real:
     Copy
     + Send
@@ -22,6 +23,7 @@ pub trait Real:
     + SubAssign
     + MulAssign
     + Sum
+    + crate::fluid::stream_collide::KernelPrecision
     + 'static
 {
     const ZERO: Self;

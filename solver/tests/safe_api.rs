@@ -32,8 +32,8 @@ fn the_kernel_refuses_buffers_shorter_than_its_layout() {
     let big = Layout::new(64, 64);
     let src = vec![0.0f64; small.len()];
     let mut dst = vec![0.0f64; small.len()];
-    let op = Bgk::<f64>::new(0.8);
-    let r = std::panic::catch_unwind(move || stream_collide::<f64, _, false>(&src, &mut dst, &big, &op, 0.0, 0.0));
+    let op: solver::fluid::CollisionOperator<f64> = Bgk::new(0.8).into();
+    let r = std::panic::catch_unwind(move || stream_collide(&src, &mut dst, &big, &op, None));
     let message = *r.expect_err("short buffers must be refused").downcast::<&str>().unwrap();
     assert!(message.contains("shorter than the layout"), "{message}");
 }

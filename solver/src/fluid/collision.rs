@@ -5,6 +5,7 @@
 //! vector register of nodes ([`Pack`]) for [`Collide::collide_block`], the bulk kernel's call.
 //! Both evaluate the same roundings, so every kernel path gives bitwise the same populations.
 
+use super::kbc::Kbc;
 use super::lanes::{self, each_pair, each_population, Lanes, Pack};
 use crate::lattice::Q;
 use crate::real::Real;
@@ -345,8 +346,20 @@ pub enum CollisionOperator<T> {
     Trt(Trt<T>),
     Mrt(Mrt<T>),
     /// The entropic operator of Karlin, Bösch & Chikatamarla (2014), see [`super::kbc`].
-    Kbc(super::kbc::Kbc<T>),
+    Kbc(Kbc<T>),
 }
+
+macro_rules! operator_from {
+    ($($op:ident => $variant:ident),*) => {$(
+        impl<T> From<$op<T>> for CollisionOperator<T> {
+            fn from(op: $op<T>) -> Self {
+                Self::$variant(op)
+            }
+        }
+    )*};
+}
+
+operator_from!(Bgk => Bgk, Trt => Trt, Mrt => Mrt, Kbc => Kbc);
 
 impl<T: Real> CollisionOperator<T> {
     /// Short name ("bgk", "trt", "mrt", "kbc").

@@ -2,7 +2,7 @@
 //! step that ties them together.
 
 use super::boundary::{build_links, Link, Sides};
-use super::collision::{Collide, CollisionOperator};
+use super::collision::CollisionOperator;
 use super::layout::Layout;
 use super::link_plan::LinkPlan;
 use super::stream_collide::{stream_collide_stored, KernelConfig};
@@ -391,16 +391,16 @@ impl<T: Real> Fluid<T> {
     ) -> Result<(), Divergence> {
         let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
         self.links.apply(&mut self.src, &self.layout, self.inflow_scale, force);
-        let bad = match (self.operator, self.force) {
-            (CollisionOperator::Bgk(c), None) => self.kernel::<_, false>(&c),
-            (CollisionOperator::Bgk(c), Some(_)) => self.kernel::<_, true>(&c),
-            (CollisionOperator::Trt(c), None) => self.kernel::<_, false>(&c),
-            (CollisionOperator::Trt(c), Some(_)) => self.kernel::<_, true>(&c),
-            (CollisionOperator::Mrt(c), None) => self.kernel::<_, false>(&c),
-            (CollisionOperator::Mrt(c), Some(_)) => self.kernel::<_, true>(&c),
-            (CollisionOperator::Kbc(c), None) => self.kernel::<_, false>(&c),
-            (CollisionOperator::Kbc(c), Some(_)) => self.kernel::<_, true>(&c),
-        };
+        let config = KernelConfig::auto::<T>(&self.layout);
+        let bad = stream_collide_stored(
+            &self.src,
+            &mut self.dst,
+            &self.layout,
+            &self.operator,
+            self.force,
+            self.centred,
+            config,
+        );
         overlay(&self.src, &mut self.dst, &self.layout, &self.operator);
         // Solid nodes hold garbage after the kernel; rest them so outputs stay meaningful.
         let off = self.storage_offset();
@@ -420,17 +420,6 @@ impl<T: Real> Fluid<T> {
     /// One plain step.
     pub fn step(&mut self) -> Result<(), Divergence> {
         self.advance(|_, _, _, _| {})
-    }
-
-    fn kernel<C: Collide<T>, const FORCED: bool>(&mut self, op: &C) -> Option<usize> {
-        let (fx, fy) = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
-        let config = KernelConfig::auto::<T>(&self.layout);
-        let (src, layout) = (&self.src, &self.layout);
-        if self.centred {
-            stream_collide_stored::<T, C, FORCED, true>(src, &mut self.dst, layout, op, fx, fy, config)
-        } else {
-            stream_collide_stored::<T, C, FORCED, false>(src, &mut self.dst, layout, op, fx, fy, config)
-        }
     }
 
     /// Finds the first bad node of `row` (or of the whole domain, since the overlay may have

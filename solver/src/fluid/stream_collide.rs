@@ -154,45 +154,15 @@ struct SharedPtr<T>(*mut T);
 unsafe impl<T> Send for SharedPtr<T> {}
 unsafe impl<T> Sync for SharedPtr<T> {}
 
-/// Runs one step from `src` into `dst` with operator `op` and uniform body force `(fx, fy)`
-/// (lattice units, ignored unless `FORCED`). Returns the first row (lowest y) holding a node
-/// whose density is not positive or finite or whose speed reaches the lattice sound speed.
-pub fn stream_collide<T: Real, C: Collide<T>, const FORCED: bool>(
-    src: &[T],
-    dst: &mut [T],
-    layout: &Layout,
-    op: &C,
-    fx: T,
-    fy: T,
-) -> Option<usize> {
-    stream_collide_with::<T, C, FORCED>(src, dst, layout, op, fx, fy, KernelConfig::auto::<T>(layout))
-}
-
-/// [`stream_collide`] with explicit kernel choices (for benchmarks and tests). Every choice
-/// gives bitwise the same result.
+/// The kernel for one operator type, forcing and storage form, monomorphised: called only by
+/// [`KernelPrecision`]'s impls (and this module's tests), so its instances are compiled here.
+/// Populations are zero-centred (f_i − w_i in both buffers) when `CENTRED`
+/// ([`Collide::collide_stored`]).
 ///
 /// # Panics
 /// If a buffer is shorter than `layout.len()` or `config.isa` is not available on this CPU.
 #[allow(clippy::too_many_arguments)]
-pub fn stream_collide_with<T: Real, C: Collide<T>, const FORCED: bool>(
-    src: &[T],
-    dst: &mut [T],
-    layout: &Layout,
-    op: &C,
-    fx: T,
-    fy: T,
-    config: KernelConfig,
-) -> Option<usize> {
-    stream_collide_stored::<T, C, FORCED, false>(src, dst, layout, op, fx, fy, config)
-}
-
-/// [`stream_collide_with`] on populations in the stored form: zero-centred (f_i − w_i in both
-/// buffers) when `CENTRED`, as they are otherwise ([`Collide::collide_stored`]).
-///
-/// # Panics
-/// As [`stream_collide_with`].
-#[allow(clippy::too_many_arguments)]
-pub fn stream_collide_stored<T: Real, C: Collide<T>, const FORCED: bool, const CENTRED: bool>(
+pub(crate) fn stream_collide_typed<T: Real, C: Collide<T>, const FORCED: bool, const CENTRED: bool>(
     src: &[T],
     dst: &mut [T],
     layout: &Layout,
@@ -317,18 +287,24 @@ impl<T: Real> Kernel<T> {
         op: &C,
         rows: std::ops::Range<usize>,
     ) -> Option<usize> {
-        // L: nodes per cache line of one population; W: nodes per vector register.
-        let f32 = std::mem::size_of::<T>() == 4;
+        // L: nodes per cache line of one population; W: nodes per vector register. Constant
+        // conditions, so that each instance compiles only its own row (a runtime match made
+        // every instance compile all six and let LLVM discard five).
         let mut first = None;
         for y in rows {
-            let ok = match (f32, ISA) {
-                (true, AVX512) => self.row::<C, FORCED, CENTRED, ISA, NT, 16, 16>(op, y),
-                (true, AVX2) => self.row::<C, FORCED, CENTRED, ISA, NT, 16, 8>(op, y),
-                (true, _) => self.row::<C, FORCED, CENTRED, ISA, NT, 16, 4>(op, y),
-                (false, AVX512) => self.row::<C, FORCED, CENTRED, ISA, NT, 8, 8>(op, y),
-                (false, AVX2) => self.row::<C, FORCED, CENTRED, ISA, NT, 8, 4>(op, y),
+            let ok = if const { size_of::<T>() == 4 && ISA == AVX512 } {
+                self.row::<C, FORCED, CENTRED, ISA, NT, 16, 16>(op, y)
+            } else if const { size_of::<T>() == 4 && ISA == AVX2 } {
+                self.row::<C, FORCED, CENTRED, ISA, NT, 16, 8>(op, y)
+            } else if const { size_of::<T>() == 4 } {
+                self.row::<C, FORCED, CENTRED, ISA, NT, 16, 4>(op, y)
+            } else if const { ISA == AVX512 } {
+                self.row::<C, FORCED, CENTRED, ISA, NT, 8, 8>(op, y)
+            } else if const { ISA == AVX2 } {
+                self.row::<C, FORCED, CENTRED, ISA, NT, 8, 4>(op, y)
+            } else {
                 // `stream_collide_with` never asks for non-temporal stores here.
-                (false, _) => self.row_by_node::<C, FORCED, CENTRED>(op, y),
+                self.row_by_node::<C, FORCED, CENTRED>(op, y)
             };
             if !ok && first.is_none() {
                 first = Some(y);
@@ -546,5 +522,8 @@ unsafe fn stream_line<T: Real, const ISA: u8, const L: usize, const W: usize>(
     }
 }
 
+mod entry;
 #[cfg(test)]
 mod tests;
+
+pub use entry::{stream_collide, stream_collide_stored, stream_collide_with, KernelPrecision};

@@ -153,7 +153,7 @@ pub struct BareKernelProbe<'p, T: Real> {
     layout: Layout,
     src: Vec<T>,
     dst: Vec<T>,
-    op: Bgk<T>,
+    op: CollisionOperator<T>,
     forced: bool,
     pool: &'p ThreadPool,
     steps: usize,
@@ -180,7 +180,7 @@ impl<'p, T: Real> BareKernelProbe<'p, T> {
             }
         }
         let dst = src.clone();
-        Self { layout, src, dst, op: Bgk::new(tau), forced, pool, steps: 0, target }
+        Self { layout, src, dst, op: Bgk::new(tau).into(), forced, pool, steps: 0, target }
     }
 
     fn run(&mut self, steps: usize) {
@@ -190,9 +190,9 @@ impl<'p, T: Real> BareKernelProbe<'p, T> {
         self.pool.install(|| {
             for _ in 0..steps {
                 let bad = if forced {
-                    stream_collide::<T, Bgk<T>, true>(src, dst, layout, op, fx, fy)
+                    stream_collide(src, dst, layout, op, Some([fx, fy]))
                 } else {
-                    stream_collide::<T, Bgk<T>, false>(src, dst, layout, op, T::ZERO, T::ZERO)
+                    stream_collide(src, dst, layout, op, None)
                 };
                 std::hint::black_box(bad);
                 std::mem::swap(src, dst);

@@ -45,7 +45,7 @@ fn same_for_every_config<T: Real, C: Collide<T>, const FORCED: bool>(op: C) {
             let mut cfg = KernelConfig::auto::<T>(&layout);
             cfg.isa = Isa::Baseline;
             cfg.stores = Stores::Cached;
-            assert_eq!(stream_collide_with::<T, C, FORCED>(&src, &mut dst, &layout, &op, fx, fy, cfg), None);
+            assert_eq!(stream_collide_typed::<T, C, FORCED, false>(&src, &mut dst, &layout, &op, fx, fy, cfg), None);
             dst
         };
         // The reference itself against a node-by-node evaluation.
@@ -64,7 +64,7 @@ fn same_for_every_config<T: Real, C: Collide<T>, const FORCED: bool>(op: C) {
         }
         for cfg in all_configs() {
             let mut dst = vec![T::ZERO; layout.len()];
-            assert_eq!(stream_collide_with::<T, C, FORCED>(&src, &mut dst, &layout, &op, fx, fy, cfg), None);
+            assert_eq!(stream_collide_typed::<T, C, FORCED, false>(&src, &mut dst, &layout, &op, fx, fy, cfg), None);
             let same = dst.iter().zip(&reference).all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits());
             assert!(same, "{cfg:?} differs from the baseline kernel at {nx}×{ny}");
         }
@@ -93,7 +93,7 @@ fn a_bad_node_is_reported_by_its_row_on_every_path() {
             src[layout.at(0, layout.node(x, y))] = f64::NAN;
             let mut dst = vec![0.0; layout.len()];
             let op = Bgk::<f64>::new(0.8);
-            let bad = stream_collide_with::<f64, _, false>(&src, &mut dst, &layout, &op, 0.0, 0.0, cfg);
+            let bad = stream_collide_typed::<f64, _, false, false>(&src, &mut dst, &layout, &op, 0.0, 0.0, cfg);
             assert_eq!(bad, Some(y as usize), "{cfg:?} node ({x}, {y})");
         }
     }
