@@ -5,6 +5,7 @@ use super::boundary::{build_links, Link, Sides};
 use super::collision::CollisionOperator;
 use super::layout::Layout;
 use super::link_plan::LinkPlan;
+use super::pages;
 use super::stream_collide::{stream_collide_stored, KernelConfig};
 use crate::lattice::{equilibrium, moments, CS2, Q, W};
 use crate::real::Real;
@@ -74,8 +75,8 @@ impl<T: Real> Fluid<T> {
         solid_nodes.shrink_to_fit();
         let mut fluid = Self {
             layout,
-            src: vec![T::ZERO; layout.len()],
-            dst: vec![T::ZERO; layout.len()],
+            src: pages::zeroed(layout.len()),
+            dst: pages::zeroed(layout.len()),
             operator,
             force: force.map(|f| [T::from_f64(f[0]), T::from_f64(f[1])]),
             links,

@@ -12,6 +12,7 @@ pub mod layout;
 pub mod link_plan;
 pub mod momentum_exchange;
 pub mod obstacle;
+pub mod pages;
 pub mod probe;
 pub mod stream_collide;
 

@@ -62,7 +62,13 @@ impl StreamArrays {
     /// Three arrays of `bytes` each, touched once so that page faults are not timed.
     pub fn new(bytes: usize) -> Self {
         let n = (bytes / 8).max(1024);
-        Self { a: vec![1.0; n], b: vec![2.0; n], c: vec![0.5; n] }
+        // The same pages as the kernel's buffers, so that the ceiling is the one they can reach.
+        let filled = |v: f64| {
+            let mut a = solver::fluid::pages::zeroed::<f64>(n);
+            a.fill(v);
+            a
+        };
+        Self { a: filled(1.0), b: filled(2.0), c: filled(0.5) }
     }
 
     /// Bytes of one array.

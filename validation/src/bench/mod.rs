@@ -150,6 +150,13 @@ fn load_average() -> Option<[f64; 3]> {
     (v.len() == 3).then(|| [v[0], v[1], v[2]])
 }
 
+/// The bracketed choice of `/sys/kernel/mm/transparent_hugepage/enabled`, e.g. "madvise".
+fn huge_page_mode() -> Option<String> {
+    let s = std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled").ok()?;
+    let (_, rest) = s.split_once('[')?;
+    rest.split_once(']').map(|(mode, _)| mode.to_string())
+}
+
 fn machine(threads: usize) -> Machine {
     let cpu = crate::provenance::cpu_model();
     let l3_cache =
@@ -159,6 +166,7 @@ fn machine(threads: usize) -> Machine {
         threads,
         isa: Isa::detect().name().to_string(),
         l3_cache,
+        huge_pages: huge_page_mode(),
         load_average_before: None,
         load_average_after: None,
     }

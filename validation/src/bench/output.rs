@@ -80,7 +80,7 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
     let load = |l: Option<[f64; 3]>| l.map(|l| format!("{:.2}", l[0])).unwrap_or_else(|| "?".into());
     let mut s = String::new();
     s.push_str(&format!(
-        "`lbdem bench{}` on {} ({} threads, kernel instance `{}`, L3 reported as {}), in {:.0} s. \
+        "`lbdem bench{}` on {} ({} threads, kernel instance `{}`, L3 reported as {}, transparent huge pages `{}`), in {:.0} s. \
          One-minute load average {} before and {} after: the machine may be shared, so every number is \
          the median of interleaved rounds, and \"CPU share\" is the median fraction of the run's thread \
          time the process actually got on a CPU (1 on an idle machine). Raw numbers: [bench/performance.json](bench/performance.json).\n\n",
@@ -89,6 +89,7 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
         m.threads,
         m.isa,
         m.l3_cache.as_deref().unwrap_or("unknown"),
+        m.huge_pages.as_deref().unwrap_or("unknown"),
         r.wall_seconds,
         load(m.load_average_before),
         load(m.load_average_after),

@@ -168,7 +168,7 @@ impl<'p, T: Real> BareKernelProbe<'p, T> {
     /// The same on `nx × ny` interior nodes (the size of a scene it is compared with).
     pub fn rectangle(nx: usize, ny: usize, tau: f64, forced: bool, pool: &'p ThreadPool, target: f64) -> Self {
         let layout = Layout::new(nx, ny);
-        let mut src = vec![T::ZERO; layout.len()];
+        let mut src = solver::fluid::pages::zeroed::<T>(layout.len());
         let (kx, ky) = (2.0 * std::f64::consts::PI / nx as f64, 2.0 * std::f64::consts::PI / ny as f64);
         for y in -1..=ny as isize {
             for x in -1..=nx as isize {
@@ -179,7 +179,7 @@ impl<'p, T: Real> BareKernelProbe<'p, T> {
                 }
             }
         }
-        let dst = src.clone();
+        let dst = solver::fluid::pages::copied(&src);
         Self { layout, src, dst, op: Bgk::new(tau).into(), forced, pool, steps: 0, target }
     }
 

@@ -89,6 +89,9 @@ pub struct Machine {
     pub isa: String,
     /// Last-level cache as the OS reports it (virtual machines may report the host's).
     pub l3_cache: Option<String>,
+    /// Linux's transparent huge page mode ("always", "madvise", "never"); population buffers
+    /// ask for huge pages, which "madvise" and "always" grant.
+    pub huge_pages: Option<String>,
     pub load_average_before: Option<[f64; 3]>,
     pub load_average_after: Option<[f64; 3]>,
 }

@@ -290,6 +290,7 @@ pub mod fixture {
                 threads: 2,
                 isa: "avx2".into(),
                 l3_cache: None,
+                huge_pages: None,
                 load_average_before: None,
                 load_average_after: None,
             },
