@@ -287,9 +287,8 @@ impl<T: Real> Kernel<T> {
         op: &C,
         rows: std::ops::Range<usize>,
     ) -> Option<usize> {
-        // L: nodes per cache line of one population; W: nodes per vector register. Constant
-        // conditions, so that each instance compiles only its own row (a runtime match made
-        // every instance compile all six and let LLVM discard five).
+        // L: nodes per cache line of one population; W: nodes per vector register. The
+        // conditions are constants, so an instance names only its own row shape.
         let mut first = None;
         for y in rows {
             let ok = if const { size_of::<T>() == 4 && ISA == AVX512 } {
