@@ -154,22 +154,28 @@ struct SharedPtr<T>(*mut T);
 unsafe impl<T> Send for SharedPtr<T> {}
 unsafe impl<T> Sync for SharedPtr<T> {}
 
-/// The kernel for one operator type, forcing and storage form, monomorphised: called only by
-/// [`KernelPrecision`]'s impls (and this module's tests), so its instances are compiled here.
-/// Populations are zero-centred (f_i − w_i in both buffers) when `CENTRED`
-/// ([`Collide::collide_stored`]).
+/// One band of rows of one kernel instance (`Kernel::band` for an operator type, forcing and
+/// storage form): a non-generic function per operator and precision in [`entry`], which is what
+/// spreads the instances over code generation units.
+type Band<T, C> = unsafe fn(&Kernel<T>, &C, bool, bool, Isa, bool, std::ops::Range<usize>) -> Option<usize>;
+
+/// The kernel for one operator type: the buffers and choices checked, rows split over rayon
+/// tasks, each task run by `band`. Populations are zero-centred (f_i − w_i in both buffers)
+/// when `centred` ([`Collide::collide_stored`]); `force` is the uniform body force (lattice
+/// units), `None` leaves the forcing term out.
 ///
 /// # Panics
 /// If a buffer is shorter than `layout.len()` or `config.isa` is not available on this CPU.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn stream_collide_typed<T: Real, C: Collide<T>, const FORCED: bool, const CENTRED: bool>(
+fn stream_collide_typed<T: Real, C: Collide<T>>(
     src: &[T],
     dst: &mut [T],
     layout: &Layout,
     op: &C,
-    fx: T,
-    fy: T,
+    force: Option<[T; 2]>,
+    centred: bool,
     config: KernelConfig,
+    band: Band<T, C>,
 ) -> Option<usize> {
     assert!(src.len() >= layout.len() && dst.len() >= layout.len(), "buffers shorter than the layout");
     assert!(config.isa.available(), "the {} kernel needs a CPU feature this machine lacks", config.isa.name());
@@ -182,6 +188,7 @@ pub(crate) fn stream_collide_typed<T: Real, C: Collide<T>, const FORCED: bool, c
         && streams::<T>(config.isa)
         && (layout.plane() * std::mem::size_of::<T>()).is_multiple_of(BLOCK_BYTES)
         && matches!(std::mem::size_of::<T>(), 4 | 8);
+    let [fx, fy] = force.unwrap_or([T::ZERO; 2]);
     let kernel = Kernel {
         src: SharedPtr(src.as_ptr() as *mut T),
         dst: SharedPtr(dst.as_mut_ptr()),
@@ -197,7 +204,7 @@ pub(crate) fn stream_collide_typed<T: Real, C: Collide<T>, const FORCED: bool, c
         let rows = t * chunk..((t + 1) * chunk).min(layout.ny());
         // SAFETY: see `Kernel::band`; tasks write disjoint row ranges of dst, and the ISA was
         // checked above.
-        if let Some(y) = unsafe { kernel.band::<C, FORCED, CENTRED>(config.isa, nt, op, rows) } {
+        if let Some(y) = unsafe { band(&kernel, op, force.is_some(), centred, config.isa, nt, rows) } {
             bad_row.fetch_min(y, Ordering::Relaxed);
         }
     });
@@ -235,11 +242,14 @@ const AVX2: u8 = 1;
 const AVX512: u8 = 2;
 
 impl<T: Real> Kernel<T> {
-    /// Runs rows `rows` and returns the first one holding a bad node.
+    /// Runs rows `rows` and returns the first one holding a bad node; `nt` writes whole lines
+    /// with non-temporal stores (a branch per row: as a constant it doubled the instances).
+    /// Inlinable, like everything below it, so that its code is generated in the caller's unit.
     ///
     /// # Safety
     /// `src` and `dst` hold `layout.len()` elements, no other task writes these rows of `dst`,
     /// and the CPU supports `isa`.
+    #[inline]
     unsafe fn band<C: Collide<T>, const FORCED: bool, const CENTRED: bool>(
         &self,
         isa: Isa,
@@ -249,42 +259,42 @@ impl<T: Real> Kernel<T> {
     ) -> Option<usize> {
         match isa {
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if nt => self.band_avx512::<C, FORCED, CENTRED, true>(op, rows),
+            Isa::Avx512 => self.band_avx512::<C, FORCED, CENTRED>(op, nt, rows),
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 => self.band_avx512::<C, FORCED, CENTRED, false>(op, rows),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if nt => self.band_avx2::<C, FORCED, CENTRED, true>(op, rows),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => self.band_avx2::<C, FORCED, CENTRED, false>(op, rows),
-            _ if nt => self.band_generic::<C, FORCED, CENTRED, BASE, true>(op, rows),
-            _ => self.band_generic::<C, FORCED, CENTRED, BASE, false>(op, rows),
+            Isa::Avx2 => self.band_avx2::<C, FORCED, CENTRED>(op, nt, rows),
+            _ => self.band_generic::<C, FORCED, CENTRED, BASE>(op, nt, rows),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
-    unsafe fn band_avx512<C: Collide<T>, const FORCED: bool, const CENTRED: bool, const NT: bool>(
+    #[inline]
+    unsafe fn band_avx512<C: Collide<T>, const FORCED: bool, const CENTRED: bool>(
         &self,
         op: &C,
+        nt: bool,
         rows: std::ops::Range<usize>,
     ) -> Option<usize> {
-        self.band_generic::<C, FORCED, CENTRED, AVX512, NT>(op, rows)
+        self.band_generic::<C, FORCED, CENTRED, AVX512>(op, nt, rows)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn band_avx2<C: Collide<T>, const FORCED: bool, const CENTRED: bool, const NT: bool>(
+    #[inline]
+    unsafe fn band_avx2<C: Collide<T>, const FORCED: bool, const CENTRED: bool>(
         &self,
         op: &C,
+        nt: bool,
         rows: std::ops::Range<usize>,
     ) -> Option<usize> {
-        self.band_generic::<C, FORCED, CENTRED, AVX2, NT>(op, rows)
+        self.band_generic::<C, FORCED, CENTRED, AVX2>(op, nt, rows)
     }
 
     #[inline(always)]
-    unsafe fn band_generic<C: Collide<T>, const FORCED: bool, const CENTRED: bool, const ISA: u8, const NT: bool>(
+    unsafe fn band_generic<C: Collide<T>, const FORCED: bool, const CENTRED: bool, const ISA: u8>(
         &self,
         op: &C,
+        nt: bool,
         rows: std::ops::Range<usize>,
     ) -> Option<usize> {
         // L: nodes per cache line of one population; W: nodes per vector register. The
@@ -292,15 +302,15 @@ impl<T: Real> Kernel<T> {
         let mut first = None;
         for y in rows {
             let ok = if const { size_of::<T>() == 4 && ISA == AVX512 } {
-                self.row::<C, FORCED, CENTRED, ISA, NT, 16, 16>(op, y)
+                self.row::<C, FORCED, CENTRED, ISA, 16, 16>(op, nt, y)
             } else if const { size_of::<T>() == 4 && ISA == AVX2 } {
-                self.row::<C, FORCED, CENTRED, ISA, NT, 16, 8>(op, y)
+                self.row::<C, FORCED, CENTRED, ISA, 16, 8>(op, nt, y)
             } else if const { size_of::<T>() == 4 } {
-                self.row::<C, FORCED, CENTRED, ISA, NT, 16, 4>(op, y)
+                self.row::<C, FORCED, CENTRED, ISA, 16, 4>(op, nt, y)
             } else if const { ISA == AVX512 } {
-                self.row::<C, FORCED, CENTRED, ISA, NT, 8, 8>(op, y)
+                self.row::<C, FORCED, CENTRED, ISA, 8, 8>(op, nt, y)
             } else if const { ISA == AVX2 } {
-                self.row::<C, FORCED, CENTRED, ISA, NT, 8, 4>(op, y)
+                self.row::<C, FORCED, CENTRED, ISA, 8, 4>(op, nt, y)
             } else {
                 // `stream_collide_with` never asks for non-temporal stores here.
                 self.row_by_node::<C, FORCED, CENTRED>(op, y)
@@ -310,7 +320,7 @@ impl<T: Real> Kernel<T> {
             }
         }
         #[cfg(target_arch = "x86_64")]
-        if NT {
+        if nt {
             // Non-temporal stores are weakly ordered: publish them before the task ends.
             std::arch::x86_64::_mm_sfence();
         }
@@ -333,12 +343,12 @@ impl<T: Real> Kernel<T> {
         const FORCED: bool,
         const CENTRED: bool,
         const ISA: u8,
-        const NT: bool,
         const L: usize,
         const W: usize,
     >(
         &self,
         op: &C,
+        nt: bool,
         y: usize,
     ) -> bool {
         debug_assert!(L == lanes::<T>() && L.is_multiple_of(W));
@@ -354,7 +364,7 @@ impl<T: Real> Kernel<T> {
         // The divergence test, lane by lane over the row: no branch per node.
         let mut good = [true; W];
         let mut n = start;
-        if NT {
+        if nt {
             // All planes share the alignment of their start, so one prologue serves nine.
             let off = (self.dst.0.add(start) as usize % BLOCK_BYTES) / std::mem::size_of::<T>();
             let aligned = if off == 0 { start } else { (start + L - off).min(end) };

@@ -3,13 +3,20 @@
 //! Rust compiles a generic function in every crate that instantiates it (release builds share
 //! no instances), so a generic kernel call in `Fluid<T>` made each test, example and binary
 //! compile the kernel's instances again: four operators × forcing × storage form × three
-//! instruction sets × two store kinds, 96 per precision. [`KernelPrecision`] is implemented for
-//! `f32` and `f64` here; its non-generic methods are compiled once and linked everywhere else.
+//! instruction sets, 48 per precision. [`KernelPrecision`] is implemented for `f32` and `f64`
+//! here; its non-generic methods are compiled once and linked everywhere else.
+//!
+//! rustc assigns a generic method's instances to the code generation unit of its type's module,
+//! so all of them used to land in one unit, compiled by one LLVM thread. Each operator and
+//! precision has a module of its own below with a non-generic band function; the kernel's
+//! inlinable body is generated there, and the units compile in parallel.
 
-use super::{stream_collide_typed, KernelConfig};
-use crate::fluid::collision::{Collide, CollisionOperator};
+use super::{stream_collide_typed, Isa, Kernel, KernelConfig};
+use crate::fluid::collision::{Bgk, CollisionOperator, Mrt, Trt};
+use crate::fluid::kbc::Kbc;
 use crate::fluid::layout::Layout;
 use crate::real::Real;
+use std::ops::Range;
 
 /// Runs one step from `src` into `dst` with operator `op` and uniform body force `force`
 /// (lattice units; `None` leaves the forcing term out). Returns the first row (lowest y) holding
@@ -76,8 +83,50 @@ pub trait KernelPrecision: Sized {
     ) -> Option<usize>;
 }
 
+/// A module per operator and precision holding its band function (see the module docs).
+macro_rules! band_units {
+    ($($unit:ident: $op:ident<$t:ty>;)*) => {$(
+        mod $unit {
+            use super::*;
+
+            /// `Kernel::band` for this operator with forcing and storage form chosen at run time.
+            ///
+            /// # Safety
+            /// As `Kernel::band`.
+            #[inline(never)]
+            pub(super) unsafe fn band(
+                k: &Kernel<$t>,
+                op: &$op<$t>,
+                forced: bool,
+                centred: bool,
+                isa: Isa,
+                nt: bool,
+                rows: Range<usize>,
+            ) -> Option<usize> {
+                match (forced, centred) {
+                    (false, false) => k.band::<$op<$t>, false, false>(isa, nt, op, rows),
+                    (false, true) => k.band::<$op<$t>, false, true>(isa, nt, op, rows),
+                    (true, false) => k.band::<$op<$t>, true, false>(isa, nt, op, rows),
+                    (true, true) => k.band::<$op<$t>, true, true>(isa, nt, op, rows),
+                }
+            }
+        }
+    )*};
+}
+
+band_units! {
+    bgk_f32: Bgk<f32>;
+    trt_f32: Trt<f32>;
+    mrt_f32: Mrt<f32>;
+    kbc_f32: Kbc<f32>;
+    bgk_f64: Bgk<f64>;
+    trt_f64: Trt<f64>;
+    mrt_f64: Mrt<f64>;
+    kbc_f64: Kbc<f64>;
+}
+
 macro_rules! kernel_precision {
-    ($t:ty) => {
+    ($t:ty, $bgk:ident, $trt:ident, $mrt:ident, $kbc:ident) => {
         impl KernelPrecision for $t {
             // Never inlined: an inlinable body would be compiled again in the calling crate.
             #[inline(never)]
@@ -90,34 +139,17 @@ macro_rules! kernel_precision {
                 centred: bool,
                 config: KernelConfig,
             ) -> Option<usize> {
+                let (s, d, l, f, c, k) = (src, dst, layout, force, centred, config);
                 match op {
-                    CollisionOperator::Bgk(c) => typed(src, dst, layout, c, force, centred, config),
-                    CollisionOperator::Trt(c) => typed(src, dst, layout, c, force, centred, config),
-                    CollisionOperator::Mrt(c) => typed(src, dst, layout, c, force, centred, config),
-                    CollisionOperator::Kbc(c) => typed(src, dst, layout, c, force, centred, config),
+                    CollisionOperator::Bgk(o) => stream_collide_typed(s, d, l, o, f, c, k, $bgk::band),
+                    CollisionOperator::Trt(o) => stream_collide_typed(s, d, l, o, f, c, k, $trt::band),
+                    CollisionOperator::Mrt(o) => stream_collide_typed(s, d, l, o, f, c, k, $mrt::band),
+                    CollisionOperator::Kbc(o) => stream_collide_typed(s, d, l, o, f, c, k, $kbc::band),
                 }
             }
         }
     };
 }
 
-kernel_precision!(f32);
-kernel_precision!(f64);
-
-/// Selects the instance for the forcing and storage form.
-fn typed<T: Real, C: Collide<T>>(
-    src: &[T],
-    dst: &mut [T],
-    layout: &Layout,
-    op: &C,
-    force: Option<[T; 2]>,
-    centred: bool,
-    config: KernelConfig,
-) -> Option<usize> {
-    match (force, centred) {
-        (None, false) => stream_collide_typed::<T, C, false, false>(src, dst, layout, op, T::ZERO, T::ZERO, config),
-        (None, true) => stream_collide_typed::<T, C, false, true>(src, dst, layout, op, T::ZERO, T::ZERO, config),
-        (Some([fx, fy]), false) => stream_collide_typed::<T, C, true, false>(src, dst, layout, op, fx, fy, config),
-        (Some([fx, fy]), true) => stream_collide_typed::<T, C, true, true>(src, dst, layout, op, fx, fy, config),
-    }
-}
+kernel_precision!(f32, bgk_f32, trt_f32, mrt_f32, kbc_f32);
+kernel_precision!(f64, bgk_f64, trt_f64, mrt_f64, kbc_f64);

@@ -1,5 +1,5 @@
 use super::*;
-use crate::fluid::collision::{Bgk, Mrt, Trt};
+use crate::fluid::collision::{Bgk, CollisionOperator, Mrt, Trt};
 use crate::fluid::kbc::Kbc;
 use crate::lattice::equilibrium;
 
@@ -34,18 +34,20 @@ fn all_configs() -> Vec<KernelConfig> {
     v
 }
 
-fn same_for_every_config<T: Real, C: Collide<T>, const FORCED: bool>(op: C) {
+fn same_for_every_config<T: Real, C: Collide<T> + Clone + Into<CollisionOperator<T>>, const FORCED: bool>(op: C) {
+    let any: CollisionOperator<T> = op.clone().into();
     // Odd sizes: rows start at every alignment and end with partial blocks.
     for (nx, ny) in [(37, 5), (8, 3), (5, 4), (64, 9)] {
         let layout = Layout::new(nx, ny);
         let src = field::<T>(&layout);
         let (fx, fy) = (T::from_f64(1e-5), T::from_f64(-2e-5));
+        let force = FORCED.then_some([fx, fy]);
         let reference = {
             let mut dst = vec![T::ZERO; layout.len()];
             let mut cfg = KernelConfig::auto::<T>(&layout);
             cfg.isa = Isa::Baseline;
             cfg.stores = Stores::Cached;
-            assert_eq!(stream_collide_typed::<T, C, FORCED, false>(&src, &mut dst, &layout, &op, fx, fy, cfg), None);
+            assert_eq!(stream_collide_with(&src, &mut dst, &layout, &any, force, cfg), None);
             dst
         };
         // The reference itself against a node-by-node evaluation.
@@ -64,7 +66,7 @@ fn same_for_every_config<T: Real, C: Collide<T>, const FORCED: bool>(op: C) {
         }
         for cfg in all_configs() {
             let mut dst = vec![T::ZERO; layout.len()];
-            assert_eq!(stream_collide_typed::<T, C, FORCED, false>(&src, &mut dst, &layout, &op, fx, fy, cfg), None);
+            assert_eq!(stream_collide_with(&src, &mut dst, &layout, &any, force, cfg), None);
             let same = dst.iter().zip(&reference).all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits());
             assert!(same, "{cfg:?} differs from the baseline kernel at {nx}×{ny}");
         }
@@ -92,8 +94,8 @@ fn a_bad_node_is_reported_by_its_row_on_every_path() {
             let mut src = field::<f64>(&layout);
             src[layout.at(0, layout.node(x, y))] = f64::NAN;
             let mut dst = vec![0.0; layout.len()];
-            let op = Bgk::<f64>::new(0.8);
-            let bad = stream_collide_typed::<f64, _, false, false>(&src, &mut dst, &layout, &op, 0.0, 0.0, cfg);
+            let op = CollisionOperator::from(Bgk::<f64>::new(0.8));
+            let bad = stream_collide_with(&src, &mut dst, &layout, &op, None, cfg);
             assert_eq!(bad, Some(y as usize), "{cfg:?} node ({x}, {y})");
         }
     }
