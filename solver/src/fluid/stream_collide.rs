@@ -154,9 +154,10 @@ struct SharedPtr<T>(*mut T);
 unsafe impl<T> Send for SharedPtr<T> {}
 unsafe impl<T> Sync for SharedPtr<T> {}
 
-/// One band of rows of one kernel instance (`Kernel::band` for an operator type, forcing and
-/// storage form): a non-generic function per operator and precision in [`entry`], which is what
-/// spreads the instances over code generation units.
+/// A band of rows for one operator type: `band(kernel, op, forced, centred, isa, nt, rows)`
+/// runs `Kernel::band` (same contract) with the instance for the forcing and storage form. A
+/// non-generic function per operator and precision in `entry`, which spreads the instances over
+/// code generation units.
 type Band<T, C> = unsafe fn(&Kernel<T>, &C, bool, bool, Isa, bool, std::ops::Range<usize>) -> Option<usize>;
 
 /// The kernel for one operator type: the buffers and choices checked, rows split over rayon
@@ -202,8 +203,8 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
     let tasks = layout.ny().div_ceil(chunk);
     (0..tasks).into_par_iter().for_each(|t| {
         let rows = t * chunk..((t + 1) * chunk).min(layout.ny());
-        // SAFETY: see `Kernel::band`; tasks write disjoint row ranges of dst, and the ISA was
-        // checked above.
+        // SAFETY: see `Kernel::band`: tasks write disjoint row ranges of dst within 0..ny, the
+        // ISA was checked and `nt` decided above, and `band` is one of `entry`'s functions.
         if let Some(y) = unsafe { band(&kernel, op, force.is_some(), centred, config.isa, nt, rows) } {
             bad_row.fetch_min(y, Ordering::Relaxed);
         }
@@ -247,8 +248,9 @@ impl<T: Real> Kernel<T> {
     /// Inlinable, like everything below it, so that its code is generated in the caller's unit.
     ///
     /// # Safety
-    /// `src` and `dst` hold `layout.len()` elements, no other task writes these rows of `dst`,
-    /// and the CPU supports `isa`.
+    /// `src` and `dst` hold `layout.len()` elements, `rows` lies within `0..layout.ny()`, no
+    /// other task writes these rows of `dst`, the CPU supports `isa`, and `nt` only where
+    /// [`streams`] holds and planes are whole cache lines (`stream_collide_typed` decides it).
     #[inline]
     unsafe fn band<C: Collide<T>, const FORCED: bool, const CENTRED: bool>(
         &self,
@@ -312,7 +314,8 @@ impl<T: Real> Kernel<T> {
             } else if const { ISA == AVX2 } {
                 self.row::<C, FORCED, CENTRED, ISA, 8, 4>(op, nt, y)
             } else {
-                // `stream_collide_with` never asks for non-temporal stores here.
+                // Never asked to stream: `streams` is false for this instance.
+                debug_assert!(!nt);
                 self.row_by_node::<C, FORCED, CENTRED>(op, y)
             };
             if !ok && first.is_none() {

@@ -3,13 +3,17 @@
 //! Rust compiles a generic function in every crate that instantiates it (release builds share
 //! no instances), so a generic kernel call in `Fluid<T>` made each test, example and binary
 //! compile the kernel's instances again: four operators × forcing × storage form × three
-//! instruction sets, 48 per precision. [`KernelPrecision`] is implemented for `f32` and `f64`
-//! here; its non-generic methods are compiled once and linked everywhere else.
+//! instruction sets, 48 per precision (the store kind is chosen per row). [`KernelPrecision`]
+//! is implemented for `f32` and `f64` here; its non-generic methods are compiled once and
+//! linked everywhere else.
 //!
 //! rustc assigns a generic method's instances to the code generation unit of its type's module,
 //! so all of them used to land in one unit, compiled by one LLVM thread. Each operator and
 //! precision has a module of its own below with a non-generic band function; the kernel's
-//! inlinable body is generated there, and the units compile in parallel.
+//! inlinable body is generated there, and in optimised builds the units compile in parallel (as
+//! many as the profile's `codegen-units`; one unit or fat LTO undoes it). The band functions must
+//! stay free functions called through a pointer: as trait impls they would follow their self
+//! type's module, and a direct call from the rayon closure would copy them into rayon's units.
 
 use super::{stream_collide_typed, Isa, Kernel, KernelConfig};
 use crate::fluid::collision::{Bgk, CollisionOperator, Mrt, Trt};
@@ -139,12 +143,16 @@ macro_rules! kernel_precision {
                 centred: bool,
                 config: KernelConfig,
             ) -> Option<usize> {
-                let (s, d, l, f, c, k) = (src, dst, layout, force, centred, config);
+                macro_rules! run {
+                    ($o:expr, $band:path) => {
+                        stream_collide_typed(src, dst, layout, $o, force, centred, config, $band)
+                    };
+                }
                 match op {
-                    CollisionOperator::Bgk(o) => stream_collide_typed(s, d, l, o, f, c, k, $bgk::band),
-                    CollisionOperator::Trt(o) => stream_collide_typed(s, d, l, o, f, c, k, $trt::band),
-                    CollisionOperator::Mrt(o) => stream_collide_typed(s, d, l, o, f, c, k, $mrt::band),
-                    CollisionOperator::Kbc(o) => stream_collide_typed(s, d, l, o, f, c, k, $kbc::band),
+                    CollisionOperator::Bgk(o) => run!(o, $bgk::band),
+                    CollisionOperator::Trt(o) => run!(o, $trt::band),
+                    CollisionOperator::Mrt(o) => run!(o, $mrt::band),
+                    CollisionOperator::Kbc(o) => run!(o, $kbc::band),
                 }
             }
         }

@@ -1,7 +1,7 @@
 use super::*;
 use crate::fluid::collision::{Bgk, CollisionOperator, Mrt, Trt};
 use crate::fluid::kbc::Kbc;
-use crate::lattice::equilibrium;
+use crate::lattice::{equilibrium, W};
 
 /// A field with some structure, so that every lane of a block differs.
 fn field<T: Real>(layout: &Layout) -> Vec<T> {
@@ -34,23 +34,41 @@ fn all_configs() -> Vec<KernelConfig> {
     v
 }
 
-fn same_for_every_config<T: Real, C: Collide<T> + Clone + Into<CollisionOperator<T>>, const FORCED: bool>(op: C) {
-    let any: CollisionOperator<T> = op.clone().into();
+fn same_for_every_config<T: Real, C: Collide<T> + Copy + Into<CollisionOperator<T>>, const FORCED: bool>(op: C) {
+    same_for_every_config_stored::<T, C, FORCED, false>(op);
+    same_for_every_config_stored::<T, C, FORCED, true>(op);
+}
+
+/// Every ISA, store kind and task size against the baseline instance, bitwise, and the baseline
+/// against a node-by-node evaluation; populations zero-centred (f_i − w_i) when `CENTRED`.
+fn same_for_every_config_stored<
+    T: Real,
+    C: Collide<T> + Copy + Into<CollisionOperator<T>>,
+    const FORCED: bool,
+    const CENTRED: bool,
+>(
+    op: C,
+) {
     // Odd sizes: rows start at every alignment and end with partial blocks.
     for (nx, ny) in [(37, 5), (8, 3), (5, 4), (64, 9)] {
         let layout = Layout::new(nx, ny);
-        let src = field::<T>(&layout);
+        let mut src = field::<T>(&layout);
+        if CENTRED {
+            for (k, f) in src.iter_mut().enumerate() {
+                *f -= T::from_f64(W[k / layout.plane()]);
+            }
+        }
         let (fx, fy) = (T::from_f64(1e-5), T::from_f64(-2e-5));
         let force = FORCED.then_some([fx, fy]);
+        let whole: CollisionOperator<T> = op.into();
         let reference = {
             let mut dst = vec![T::ZERO; layout.len()];
             let mut cfg = KernelConfig::auto::<T>(&layout);
             cfg.isa = Isa::Baseline;
             cfg.stores = Stores::Cached;
-            assert_eq!(stream_collide_with(&src, &mut dst, &layout, &any, force, cfg), None);
+            assert_eq!(stream_collide_stored(&src, &mut dst, &layout, &whole, force, CENTRED, cfg), None);
             dst
         };
-        // The reference itself against a node-by-node evaluation.
         for y in 0..ny as isize {
             for x in 0..nx as isize {
                 let n = layout.node(x, y);
@@ -58,7 +76,7 @@ fn same_for_every_config<T: Real, C: Collide<T> + Clone + Into<CollisionOperator
                 for (i, fi) in f.iter_mut().enumerate() {
                     *fi = src[layout.at(i, layout.node(x - E[i][0] as isize, y - E[i][1] as isize))];
                 }
-                op.collide::<FORCED>(&mut f, fx, fy);
+                op.collide_stored::<FORCED, CENTRED>(&mut f, fx, fy);
                 for (i, fi) in f.iter().enumerate() {
                     assert_eq!(fi.to_f64().to_bits(), reference[layout.at(i, n)].to_f64().to_bits());
                 }
@@ -66,9 +84,9 @@ fn same_for_every_config<T: Real, C: Collide<T> + Clone + Into<CollisionOperator
         }
         for cfg in all_configs() {
             let mut dst = vec![T::ZERO; layout.len()];
-            assert_eq!(stream_collide_with(&src, &mut dst, &layout, &any, force, cfg), None);
+            assert_eq!(stream_collide_stored(&src, &mut dst, &layout, &whole, force, CENTRED, cfg), None);
             let same = dst.iter().zip(&reference).all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits());
-            assert!(same, "{cfg:?} differs from the baseline kernel at {nx}×{ny}");
+            assert!(same, "{cfg:?} differs from the baseline kernel at {nx}×{ny} (centred: {CENTRED})");
         }
     }
 }
