@@ -31,7 +31,7 @@
 //!
 //! Known failure modes, and what is done about them:
 //! - *Covering and uncovering* change the link set from one step to the next and make the force
-//!   jitter. Measured (`solver/tests/coupling_momentum_exchange.rs`, D = 16 cells, U = 0.02):
+//!   jitter. Measured (`solver/tests/integration/coupling_momentum_exchange.rs`, D = 16 cells, U = 0.02):
 //!   the moving disc's drag departs from the fixed one's in the equivalent stream by 0.28 % rms
 //!   (linear) and 0.23 % (quadratic) of the mean drag, against 0.88 % for PSM.
 //! - *Gaps below one cell* (disc–disc or disc–wall): a stencil node that is not fluid lowers the

@@ -1,4 +1,4 @@
-//! Set-ups shared by several test files (each includes this module with `mod support;`, so a
+//! Set-ups shared by several test modules (each uses what it needs from `crate::support`, so a
 //! file that uses only part of it leaves the rest unused).
 #![allow(dead_code)]
 

@@ -4,7 +4,7 @@
 
 use solver::scene::{Limits, Scene, SceneError, MAX_SCENE_BYTES};
 
-const COUETTE: &str = include_str!("../../scenes/couette.json");
+const COUETTE: &str = include_str!("../../../scenes/couette.json");
 
 /// The Couette text with `from` replaced by `to` (which must occur).
 fn edit(from: &str, to: &str) -> String {

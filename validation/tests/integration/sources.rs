@@ -28,7 +28,7 @@ fn repository_root() -> PathBuf {
 
 /// This file, which has to spell the phrases out.
 fn this_file() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("sources.rs")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("integration").join("sources.rs")
 }
 
 fn collect_files(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -10,8 +10,7 @@ use solver::fluid::{Bgk, CollisionOperator, Fluid, Layout, Mrt, SideCondition, S
 use solver::lattice::{moments, E};
 use std::f64::consts::PI;
 
-mod support;
-use support::{random_fluid, Rng};
+use crate::support::{random_fluid, Rng};
 
 fn all_params() -> Vec<PsmParams> {
     let mut v = Vec::new();

@@ -8,8 +8,7 @@ use solver::coupling::{PartiallySaturatedCells, PsmParams, SolidDisc, SolidMap};
 use solver::fluid::{CollisionOperator, Fluid, Sides, Trt};
 use solver::lattice::moments;
 
-mod support;
-use support::Rng;
+use crate::support::Rng;
 
 const NX: usize = 160;
 const NY: usize = 120;
@@ -17,7 +16,7 @@ const NY: usize = 120;
 /// Periodic on all sides (so momentum is exchanged with the discs only), in a random state
 /// around ρ = 1, u ≈ 0.03.
 fn random_fluid(seed: u64) -> Fluid<f64> {
-    support::random_fluid(NX, NY, CollisionOperator::Trt(Trt::new(0.8, 3.0 / 16.0)), &Sides::periodic(), seed)
+    crate::support::random_fluid(NX, NY, CollisionOperator::Trt(Trt::new(0.8, 3.0 / 16.0)), &Sides::periodic(), seed)
 }
 
 /// 80 discs of radius 4 or 6 on a jittered lattice of pitch 13 (neighbours closer than a cell

@@ -4,8 +4,7 @@
 use solver::particles::neighbours::brute_force;
 use solver::particles::{contact_duration, ContactParams, DemParams, DemSystem, Disc, SweepAndPrune, Vector, Wall};
 
-mod support;
-use support::Rng;
+use crate::support::Rng;
 
 #[test]
 fn box_of_200_discs_settles() {

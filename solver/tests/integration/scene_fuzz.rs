@@ -64,9 +64,9 @@ const PARTICLES: &str = r#"{
 
 fn bases() -> Vec<Value> {
     [
-        include_str!("../../scenes/cavity.json"),
-        include_str!("../../scenes/channel-with-cylinder.json"),
-        include_str!("../../scenes/couette.json"),
+        include_str!("../../../scenes/cavity.json"),
+        include_str!("../../../scenes/channel-with-cylinder.json"),
+        include_str!("../../../scenes/couette.json"),
         PARTICLES,
     ]
     .iter()
