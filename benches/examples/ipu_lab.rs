@@ -1,8 +1,8 @@
 //! Lab: runs `steps` bare kernel steps of one path, for instruction counting under valgrind
 //! (difference two step counts). Not part of the product.
-//! usage: ipu_lab f32|f64 bgk|trt|mrt forced|free cached|nt N STEPS
+//! usage: [LAB_THREADS=t] [LAB_CENTRED=1] ipu_lab f32|f64 bgk|trt|mrt forced|free cached|nt N STEPS
 #![allow(clippy::all)]
-use solver::fluid::stream_collide::{stream_collide_with, Isa, KernelConfig, Stores};
+use solver::fluid::stream_collide::{stream_collide_stored, Isa, KernelConfig, Stores};
 use solver::fluid::{Bgk, CollisionOperator, Layout, Mrt, Trt};
 use solver::lattice::equilibrium;
 use solver::Real;
@@ -25,12 +25,15 @@ fn run<T: Real, C: Into<CollisionOperator<T>>, const F: bool>(op: C, stores: Sto
     cfg.stores = stores;
     cfg.isa = Isa::detect();
     let (fx, fy) = (T::from_f64(1e-6), T::from_f64(-1e-6));
+    let t0 = std::time::Instant::now();
     for s in 0..steps {
         let (src, dst) = if s % 2 == 0 { (&a, &mut b) } else { (&b, &mut a) };
-        let r = stream_collide_with(src, dst, &layout, &op, F.then_some([fx, fy]), cfg);
+        let centred = std::env::var("LAB_CENTRED").is_ok();
+        let r = stream_collide_stored(src, dst, &layout, &op, F.then_some([fx, fy]), centred, cfg);
         assert!(r.is_none());
     }
-    println!("isa={} stores={:?}", cfg.isa.name(), cfg.stores);
+    let mlups = (n * n * steps) as f64 / t0.elapsed().as_secs_f64() / 1e6;
+    println!("isa={} stores={:?} mlups={mlups:.1}", cfg.isa.name(), cfg.stores);
 }
 
 fn go<T: Real>(op: &str, forced: bool, stores: Stores, n: usize, steps: usize) {
@@ -52,7 +55,8 @@ fn main() {
     let stores = if a[4] == "nt" { Stores::NonTemporal } else { Stores::Cached };
     let n: usize = a[5].parse().unwrap();
     let steps: usize = a[6].parse().unwrap();
-    rayon::ThreadPoolBuilder::new().num_threads(1).build_global().unwrap();
+    let threads = std::env::var("LAB_THREADS").ok().and_then(|t| t.parse().ok()).unwrap_or(1);
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
     match a[1].as_str() {
         "f32" => go::<f32>(&a[2], forced, stores, n, steps),
         _ => go::<f64>(&a[2], forced, stores, n, steps),

@@ -5,8 +5,10 @@
 //! vector register of nodes ([`Pack`]) for [`Collide::collide_block`], the bulk kernel's call.
 //! Both evaluate the same roundings, so every kernel path gives bitwise the same populations.
 
+pub use super::bgk::Bgk;
+use super::even_odd::{EquilibriumParts, SourceParts};
 use super::kbc::Kbc;
-use super::lanes::{self, each_pair, each_population, Lanes, Pack};
+use super::lanes::{self, each_pair, Lanes, Pack};
 use crate::lattice::Q;
 use crate::real::Real;
 
@@ -94,10 +96,12 @@ macro_rules! collide_by_relax {
     };
 }
 
+pub(super) use collide_by_relax;
+
 /// (ρ, ρ − 1) from the zeroth moment of the stored populations: Σf_i = ρ as stored, or
 /// Σ(f_i − w_i) = ρ − 1 when `CENTRED` (the second value is read only then).
 #[inline(always)]
-fn density<T: Real, V: Lanes<T>, const CENTRED: bool>(m0: V) -> (V, V) {
+pub(super) fn density<T: Real, V: Lanes<T>, const CENTRED: bool>(m0: V) -> (V, V) {
     if CENTRED {
         (V::splat(T::ONE) + m0, m0)
     } else {
@@ -107,7 +111,13 @@ fn density<T: Real, V: Lanes<T>, const CENTRED: bool>(m0: V) -> (V, V) {
 
 /// u and the momentum ρu = Σf_i e_i (+ F/2 when forced) it is divided from.
 #[inline(always)]
-fn velocity_momentum<T: Real, V: Lanes<T>, const FORCED: bool>(rho: V, jx: V, jy: V, fx: T, fy: T) -> ([V; 2], [V; 2]) {
+pub(super) fn velocity_momentum<T: Real, V: Lanes<T>, const FORCED: bool>(
+    rho: V,
+    jx: V,
+    jy: V,
+    fx: T,
+    fy: T,
+) -> ([V; 2], [V; 2]) {
     let inv = V::splat(T::ONE) / rho;
     let (jx, jy) = if FORCED {
         let h = T::from_f64(0.5);
@@ -117,37 +127,6 @@ fn velocity_momentum<T: Real, V: Lanes<T>, const FORCED: bool>(rho: V, jx: V, jy
     };
     ([jx * inv, jy * inv], [jx, jy])
 }
-
-/// Single relaxation time, ω = 1/τ.
-#[derive(Clone, Copy, Debug)]
-pub struct Bgk<T> {
-    pub omega: T,
-}
-
-impl<T: Real> Bgk<T> {
-    pub fn new(tau: f64) -> Self {
-        Self { omega: T::from_f64(1.0 / tau) }
-    }
-
-    #[inline(always)]
-    fn relax<V: Lanes<T>, const FORCED: bool, const CENTRED: bool>(&self, f: &mut [V; Q], fx: T, fy: T) -> (V, V, V) {
-        let (m0, jx, jy) = lanes::moments_stored::<T, V, CENTRED>(f);
-        let (rho, drho) = density::<T, V, CENTRED>(m0);
-        let ([ux, uy], j) = velocity_momentum::<T, V, FORCED>(rho, jx, jy, fx, fy);
-        let feq = lanes::equilibrium_stored::<T, V, CENTRED>([rho, drho], j, [ux, uy]);
-        let w = V::splat(self.omega);
-        if FORCED {
-            let s = lanes::guo_source::<T, V>(ux, uy, fx, fy);
-            let c = V::splat(T::ONE - T::from_f64(0.5) * self.omega);
-            each_population!(i => f[i] = f[i] + w * (feq[i] - f[i]) + c * s[i]);
-        } else {
-            each_population!(i => f[i] = f[i] + w * (feq[i] - f[i]));
-        }
-        (rho, ux, uy)
-    }
-}
-
-collide_by_relax!(Bgk);
 
 /// Λ of a scene that pins none: 3/16 (walls halfway for Poiseuille flow).
 pub const DEFAULT_MAGIC: f64 = 3.0 / 16.0;
@@ -186,41 +165,34 @@ impl<T: Real> Trt<T> {
         Self { omega_plus: T::from_f64(1.0 / tau), omega_minus: T::from_f64(1.0 / tau_minus) }
     }
 
+    /// f_i ← f_i − ω⁺ (p_i − p_i^eq) − ω⁻ (m_i − m_i^eq) + the source's parts, p and m the
+    /// even and odd parts (f_i ± f_ī)/2, pair by pair.
     #[inline(always)]
     fn relax<V: Lanes<T>, const FORCED: bool, const CENTRED: bool>(&self, f: &mut [V; Q], fx: T, fy: T) -> (V, V, V) {
         let (m0, jx, jy) = lanes::moments_stored::<T, V, CENTRED>(f);
         let (rho, drho) = density::<T, V, CENTRED>(m0);
-        let ([ux, uy], j) = velocity_momentum::<T, V, FORCED>(rho, jx, jy, fx, fy);
-        let eq = lanes::Equilibrium::<T, V, CENTRED>::new([rho, drho], j, [ux, uy]);
-        let feq = lanes::equilibrium_stored::<T, V, CENTRED>([rho, drho], j, [ux, uy]);
+        let ([ux, uy], mom) = velocity_momentum::<T, V, FORCED>(rho, jx, jy, fx, fy);
+        let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], mom, [ux, uy]);
         let h = T::from_f64(0.5);
-        let hv = V::splat(h);
+        let c = [T::ONE - h * self.omega_plus, T::ONE - h * self.omega_minus];
+        let src = FORCED.then(|| SourceParts::<T, V>::new(c, ux, uy, fx, fy));
         let (wp, wm) = (V::splat(self.omega_plus), V::splat(self.omega_minus));
-        let nwp = V::splat(-self.omega_plus);
-        let (cp, cm) = (V::splat(T::ONE - h * self.omega_plus), V::splat(T::ONE - h * self.omega_minus));
-        let s = if FORCED { lanes::guo_source::<T, V>(ux, uy, fx, fy) } else { [rho; Q] };
-        f[0] = f[0] + wp * (feq[0] - f[0]);
-        if FORCED {
-            f[0] = f[0] + cp * s[0];
+        let hv = V::splat(h);
+        f[0] = f[0] + wp * (eq.rest() - f[0]);
+        if let Some(s) = &src {
+            f[0] = f[0] + s.rest();
         }
         each_pair!((k, i, j) => {
-            let (p, m) = if CENTRED {
-                // From the equilibrium's own even and odd parts (see `Equilibrium::parts`).
-                let (even, odd) = eq.parts(k);
-                (hv * (f[i] + f[j]) - even, hv * (f[i] - f[j]) - odd)
-            } else {
-                (hv * (f[i] + f[j] - feq[i] - feq[j]), hv * (f[i] - f[j] - feq[i] + feq[j]))
-            };
-            let mut di = nwp * p - wm * m;
-            let mut dj = nwp * p + wm * m;
-            if FORCED {
-                let sp = hv * (s[i] + s[j]);
-                let sm = hv * (s[i] - s[j]);
-                di = di + (cp * sp + cm * sm);
-                dj = dj + (cp * sp - cm * sm);
+            let (even, odd) = eq.parts(k);
+            let mut de = wp * (even - hv * (f[i] + f[j]));
+            let mut dm = wm * (odd - hv * (f[i] - f[j]));
+            if let Some(s) = &src {
+                let (se, so) = s.parts(k);
+                de = de + se;
+                dm = dm + so;
             }
-            f[i] = f[i] + di;
-            f[j] = f[j] + dj;
+            f[i] = f[i] + (de + dm);
+            f[j] = f[j] + (de - dm);
         });
         (rho, ux, uy)
     }
@@ -283,31 +255,27 @@ impl<T: Real> Mrt<T> {
         let pxx_eq = rho * (ux * ux - uy * uy);
         let pxy_eq = rho * ux * uy;
 
-        let mut de = V::splat(-self.s_e) * (e - e_eq);
-        let mut deps = V::splat(-self.s_eps) * (eps - eps_eq);
-        let mut dqx = V::splat(-self.s_q) * (qx - qx_eq);
-        let mut dqy = V::splat(-self.s_q) * (qy - qy_eq);
-        let mut dpxx = V::splat(-self.s_nu) * (pxx - pxx_eq);
-        let mut dpxy = V::splat(-self.s_nu) * (pxy - pxy_eq);
+        // The moment changes −s_k (m_k − m_k^eq) (+ the source's (1 − s_k/2) S_k) come back to
+        // populations through M⁻¹ = Mᵀ D⁻¹, D = diag(9, 36, 36, 6, 12, 6, 12, 4, 4): each rate
+        // is divided by its D entry once per step, not each moment per node.
+        let k = |s: T, d: f64| V::splat(-s / T::from_f64(d));
+        let mut a = k(self.s_e, 36.0) * (e - e_eq);
+        let mut b = k(self.s_eps, 36.0) * (eps - eps_eq);
+        let mut dx = k(self.s_q, 12.0) * (qx - qx_eq);
+        let mut dy = k(self.s_q, 12.0) * (qy - qy_eq);
+        let mut p = k(self.s_nu, 4.0) * (pxx - pxx_eq);
+        let mut q = k(self.s_nu, 4.0) * (pxy - pxy_eq);
         if FORCED {
             // Moments of the Guo source, each relaxed by (1 − s_k/2); the momentum gains F.
             let uf = ux * V::splat(fx) + uy * V::splat(fy);
-            let c6 = T::from_f64(6.0);
-            let two = T::from_f64(2.0);
-            de = de + V::splat((T::ONE - h * self.s_e) * c6) * uf;
-            deps = deps - V::splat((T::ONE - h * self.s_eps) * c6) * uf;
-            dqx = dqx - V::splat((T::ONE - h * self.s_q) * fx);
-            dqy = dqy - V::splat((T::ONE - h * self.s_q) * fy);
-            dpxx = dpxx + V::splat((T::ONE - h * self.s_nu) * two) * (ux * V::splat(fx) - uy * V::splat(fy));
-            dpxy = dpxy + V::splat(T::ONE - h * self.s_nu) * (ux * V::splat(fy) + uy * V::splat(fx));
+            let g = |s: T, m: f64, d: f64| (T::ONE - h * s) * T::from_f64(m / d);
+            a = a + V::splat(g(self.s_e, 6.0, 36.0)) * uf;
+            b = b - V::splat(g(self.s_eps, 6.0, 36.0)) * uf;
+            dx = dx - V::splat(g(self.s_q, 1.0, 12.0) * fx);
+            dy = dy - V::splat(g(self.s_q, 1.0, 12.0) * fy);
+            p = p + V::splat(g(self.s_nu, 2.0, 4.0)) * (ux * V::splat(fx) - uy * V::splat(fy));
+            q = q + V::splat(g(self.s_nu, 1.0, 4.0)) * (ux * V::splat(fy) + uy * V::splat(fx));
         }
-        // Back to populations with M⁻¹ = Mᵀ D⁻¹, D = diag(9, 36, 36, 6, 12, 6, 12, 4, 4).
-        let a = de / c(36.0);
-        let b = deps / c(36.0);
-        let dx = dqx / c(12.0);
-        let dy = dqy / c(12.0);
-        let p = dpxx / c4;
-        let q = dpxy / c4;
         let axis = -a - c2 * b;
         let diag = c2 * a + b;
         f[0] = f[0] + c4 * (b - a);
@@ -493,8 +461,9 @@ mod tests {
 
     #[test]
     fn bgk_and_trt_match_the_textbook_formulas_to_round_off() {
-        // The lane form keeps the roundings of the textbook BGK exactly; the textbook TRT
-        // above sums its terms in another order, so a few ulps are allowed there.
+        // The lane forms sum the moments in groups and build the equilibrium from shared even
+        // and odd parts, so they round otherwise than the textbook: 4 ulps of the largest term
+        // (ω f_i^eq ≤ 0.7) are allowed.
         let tau = 0.7;
         let trt = Trt::<f64>::new(tau, 3.0 / 16.0);
         let bgk = Bgk::<f64>::new(tau);
@@ -510,7 +479,7 @@ mod tests {
                     Some((fx, fy)) => bgk.collide::<true>(&mut a, fx, fy),
                     None => bgk.collide::<false>(&mut a, 0.0, 0.0),
                 };
-                // BGK in the textbook's own order.
+                // BGK in the textbook's order.
                 let (rho, jx, jy) = moments(&b);
                 let (fx, fy) = force.unwrap_or((0.0, 0.0));
                 let (ux, uy) = if force.is_some() {
@@ -527,14 +496,15 @@ mod tests {
                         b[i] += (1.0 - 0.5 * w) * s[i];
                     }
                 }
-                assert!((0..Q).all(|i| a[i].to_bits() == b[i].to_bits()), "BGK {force:?}");
+                let ulps = 4.0 * f64::EPSILON * 0.7;
+                assert!(max_diff(&a, &b) < ulps, "BGK {force:?}: {}", max_diff(&a, &b));
                 let (mut c, mut d) = (f0, f0);
                 match force {
                     Some((fx, fy)) => trt.collide::<true>(&mut c, fx, fy),
                     None => trt.collide::<false>(&mut c, 0.0, 0.0),
                 };
                 textbook(&mut d, trt.omega_plus, Some(trt.omega_minus), force);
-                assert!(max_diff(&c, &d) < 1e-16, "TRT {force:?}: {}", max_diff(&c, &d));
+                assert!(max_diff(&c, &d) < ulps, "TRT {force:?}: {}", max_diff(&c, &d));
             }
         }
     }

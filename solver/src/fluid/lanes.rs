@@ -3,9 +3,9 @@
 //! [`Lanes`] runs on one node (`T` itself) or on a vector register of nodes (`Pack<T, W>`),
 //! which LLVM compiles to one vector instruction per operation.
 //!
-//! The moments, the equilibrium and the Guo source here are the textbook formulas of
-//! [`crate::lattice`] and [`super::forcing`] evaluated with the same roundings (the tests
-//! check bitwise equality), but without the products by the zero components of e_i and with
+//! The equilibrium and the Guo source here are the textbook formulas of [`crate::lattice`] and
+//! [`super::forcing`] evaluated with the same roundings (the tests check bitwise equality; the
+//! moments group their sums and agree to round-off), but without the products by the zero components of e_i and with
 //! the terms an opposite pair shares computed once: e_ī·u = −e_i·u exactly, so 3 e_i·u and
 //! 4.5 (e_i·u)² serve both (about 40 fewer vector operations per block).
 
@@ -140,26 +140,29 @@ impl<T: Real, const W: usize> Lanes<T> for Pack<T, W> {
     }
 }
 
-/// Density and momentum Σf_i, Σf_i e_i (as [`crate::lattice::moments`]).
+/// Density and momentum Σf_i, Σf_i e_i ([`crate::lattice::moments`] to round-off).
 #[inline(always)]
 pub fn moments<T, V: Lanes<T>>(f: &[V; Q]) -> (V, V, V) {
     moments_stored::<T, V, false>(f)
 }
 
-/// [`moments`] of the stored form; `CENTRED` (f_i − w_i stored) sums opposite pairs first:
+/// [`moments`] of the stored form (sums grouped to share terms, so they round otherwise than
+/// [`crate::lattice::moments`]); `CENTRED` (f_i − w_i stored) sums opposite pairs first:
 /// their centred values carry ±3 w_i e_i·u and nearly cancel, so each pair sum is exact in
 /// floating point (Sterbenz 1974) and Σ(f_i − w_i) = ρ − 1, of order u², keeps its relative
 /// precision instead of the round-off of O(u) partial sums.
 #[inline(always)]
 pub fn moments_stored<T, V: Lanes<T>, const CENTRED: bool>(f: &[V; Q]) -> (V, V, V) {
-    let rho = if CENTRED {
-        f[0] + (((f[1] + f[3]) + (f[2] + f[4])) + ((f[5] + f[7]) + (f[6] + f[8])))
+    if CENTRED {
+        let rho = f[0] + (((f[1] + f[3]) + (f[2] + f[4])) + ((f[5] + f[7]) + (f[6] + f[8])));
+        let (d57, d68) = (f[5] - f[7], f[6] - f[8]);
+        (rho, (f[1] - f[3]) + (d57 - d68), (f[2] - f[4]) + (d57 + d68))
     } else {
-        f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8]
-    };
-    let jx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
-    let jy = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
-    (rho, jx, jy)
+        // East, west, north and south columns shared by the three sums: 14 additions, not 18.
+        let (east, west) = (f[1] + f[5] + f[8], f[3] + f[6] + f[7]);
+        let (north, south) = (f[2] + f[5] + f[6], f[4] + f[7] + f[8]);
+        (((f[0] + f[2]) + f[4]) + (east + west), east - west, north - south)
+    }
 }
 
 /// The second-order equilibrium, bitwise as [`crate::lattice::equilibrium`] for finite (ρ, u):
@@ -254,13 +257,14 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> Equilibrium<T, V, CENTRED> {
             2 => (self.ux + self.uy, self.wr5, self.wd5),
             _ => (self.uy - self.ux, self.wr5, self.wd5),
         };
-        let (ej, den) = match k {
-            0 => (self.jx, 3.0),
-            1 => (self.jy, 3.0),
-            2 => (self.jx + self.jy, 12.0),
-            _ => (self.jy - self.jx, 12.0),
+        // 3 w_i = 1/3 on the axes, 1/12 on the diagonals: a product, not a vector division.
+        let (ej, w3) = match k {
+            0 => (self.jx, 1.0 / 3.0),
+            1 => (self.jy, 1.0 / 3.0),
+            2 => (self.jx + self.jy, 1.0 / 12.0),
+            _ => (self.jy - self.jx, 1.0 / 12.0),
         };
-        (wd + wr * (c(4.5) * eu * eu - self.usq), ej / c(den))
+        (wd + wr * (c(4.5) * eu * eu - self.usq), c(w3) * ej)
     }
 
     /// (f_i^eq, f_ī^eq) of `PAIRS[k]`.
@@ -395,8 +399,10 @@ mod tests {
         let feq = equilibrium::<f64, _>(r, jx / r, jy / r);
         for k in 0..4 {
             let g: [f64; Q] = std::array::from_fn(|i| f[i][k]);
-            let (rk, jxk, jyk) = lattice::moments(&g);
+            let (rk, jxk, jyk) = moments::<f64, f64>(&g);
             assert_eq!((r.0[k], jx.0[k], jy.0[k]), (rk, jxk, jyk));
+            let (tr, tx, ty) = lattice::moments(&g);
+            assert!((rk - tr).abs() < 1e-15 && (jxk - tx).abs() < 1e-15 && (jyk - ty).abs() < 1e-15);
             let e = lattice::equilibrium(rk, jxk / rk, jyk / rk);
             assert!((0..Q).all(|i| feq[i].0[k].to_bits() == e[i].to_bits()));
         }

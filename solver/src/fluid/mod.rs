@@ -1,10 +1,12 @@
 //! The D2Q9 fluid: layout of the populations, collision operators, Guo forcing, the fused
 //! stream–collide kernel, boundary links and obstacle masks.
 
+pub mod bgk;
 pub mod boundary;
 pub mod collision;
 pub mod curved;
 pub mod domain;
+mod even_odd;
 pub mod forcing;
 pub mod kbc;
 pub mod lanes;

@@ -54,15 +54,19 @@ fn fluid_at_rest_stays_at_rest(east: SideCondition) {
         south: SideCondition::Wall,
         north: SideCondition::MovingWall { velocity: [0.0, 0.0] },
     };
+    // Round-off walks: |ρ − 1| reaches about 1e-15 within ten steps and u follows it (the
+    // kernel of one revision reached |u| = 1.1e-15 at step 2000, the next 1.9e-15, both without
+    // a trend); a current driven by an inconsistent boundary grows orders of magnitude beyond
+    // 1e-14, the bound for both.
     for op in operators(0.7) {
         let mut fluid = Fluid::<f64>::new(12, 9, op, &sides, None, None);
-        for _ in 0..200 {
+        for _ in 0..2000 {
             fluid.step().unwrap();
         }
         for y in 0..9 {
             for x in 0..12 {
                 let u = fluid.velocity(x, y);
-                assert!(u[0].abs() < 1e-15 && u[1].abs() < 1e-15, "{}: u = {:?}", op.name(), u);
+                assert!(u[0].abs() < 1e-14 && u[1].abs() < 1e-14, "{}: u = {:?}", op.name(), u);
                 assert!((fluid.density(x, y) - 1.0).abs() < 1e-14);
             }
         }

@@ -1,0 +1,150 @@
+//! The equilibrium and the Guo source of one node by opposite pair (i, ī), as even and odd
+//! parts (X_i ± X_ī)/2, for the operators that relax populations pair by pair (BGK, TRT).
+//!
+//! The terms a pair shares are computed once (e_ī·u = −e_i·u), the weights are folded into
+//! per-node products, and the source's constant parts (e_i·F, the weights, its rate factor)
+//! are multiplied once per step. The rates themselves stay out: relaxing the non-equilibrium
+//! f − f^eq, a small difference, rounds less than (1 − ω) f + ω f^eq, whose two terms nearly
+//! cancel for ω near 2 (in zero-centred f32 that form lost the storage's accuracy target on a
+//! Taylor–Green vortex at u = 1e-4, and BGK's mass drift doubled); and the source is added, not
+//! divided by a rate that may be 0 (TRT's ω⁻ for a huge Λ). Rust never contracts these
+//! products into FMAs, so every kernel instance rounds alike.
+
+use super::lanes::{self, Lanes};
+use crate::lattice::W;
+use crate::real::Real;
+
+/// The equilibrium's parts in the stored form (see [`lanes::equilibrium_stored`]): uncentred,
+/// even (w_iρ)(1 − 1.5u² + 4.5(e_i·u)²) and odd (3w_iρ) e_i·u; centred, even w_iδρ +
+/// (w_iρ)(4.5(e_i·u)² − 1.5u²) and odd 3w_i e_i·(ρu). They round otherwise than
+/// [`crate::lattice::equilibrium`] (to a few ulps).
+pub(super) struct EquilibriumParts<T, V, const CENTRED: bool> {
+    ux: V,
+    uy: V,
+    ux2: V,
+    uy2: V,
+    /// 1 − 1.5u² uncentred, 1.5u² centred.
+    base: V,
+    /// w_iρ for the rest, axis and diagonal weights.
+    wr: [V; 3],
+    /// Uncentred: 3w_iρ (axis, diagonal; the first is unused); centred: w_iδρ (rest, axis,
+    /// diagonal).
+    aux: [V; 3],
+    /// Centred: the momentum ρu.
+    j: [V; 2],
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> {
+    /// From [ρ, ρ − 1], the momentum ρu and u (ρ − 1 and ρu are read only when `CENTRED`).
+    #[inline(always)]
+    pub(super) fn new([rho, drho]: [V; 2], j: [V; 2], [ux, uy]: [V; 2]) -> Self {
+        let c = |x: f64| V::splat(T::from_f64(x));
+        let (ux2, uy2) = (ux * ux, uy * uy);
+        let usq = c(1.5) * (ux2 + uy2);
+        let wr = [c(W[0]) * rho, c(W[1]) * rho, c(W[5]) * rho];
+        let (base, aux) = if CENTRED {
+            (usq, [c(W[0]) * drho, c(W[1]) * drho, c(W[5]) * drho])
+        } else {
+            (c(1.0) - usq, [rho, c(3.0 * W[1]) * rho, c(3.0 * W[5]) * rho])
+        };
+        Self { ux, uy, ux2, uy2, base, wr, aux, j, _t: std::marker::PhantomData }
+    }
+
+    /// f_0^eq (e_0·u = 0), in the stored form.
+    #[inline(always)]
+    pub(super) fn rest(&self) -> V {
+        if CENTRED {
+            self.aux[0] - self.wr[0] * self.base
+        } else {
+            self.wr[0] * self.base
+        }
+    }
+
+    /// (even, odd) of `lanes::PAIRS[k]`.
+    #[inline(always)]
+    pub(super) fn parts(&self, k: usize) -> (V, V) {
+        let c = |x: f64| V::splat(T::from_f64(x));
+        let (eu2, w) = match k {
+            0 => (self.ux2, 1),
+            1 => (self.uy2, 1),
+            2 => {
+                let s = self.ux + self.uy;
+                (s * s, 2)
+            }
+            _ => {
+                let d = self.uy - self.ux;
+                (d * d, 2)
+            }
+        };
+        let q = c(4.5) * eu2;
+        if CENTRED {
+            let ej = match k {
+                0 => self.j[0],
+                1 => self.j[1],
+                2 => self.j[0] + self.j[1],
+                _ => self.j[1] - self.j[0],
+            };
+            (self.aux[w] + self.wr[w] * (q - self.base), c(3.0 * W[if w == 1 { 1 } else { 5 }]) * ej)
+        } else {
+            let eu = match k {
+                0 => self.ux,
+                1 => self.uy,
+                2 => self.ux + self.uy,
+                _ => self.uy - self.ux,
+            };
+            (self.wr[w] * (self.base + q), self.aux[w] * eu)
+        }
+    }
+}
+
+/// The Guo source S_i = w_i [3 (e_i·F − u·F) + 9 (e_i·u)(e_i·F)] by pair, its even part
+/// times `scale[0]` and its odd part times `scale[1]`: F is uniform, so S_i = G_i + A_i and
+/// S_ī = G_i − A_i with the odd part A_i = 3w_i e_i·F a constant of the step and the even part
+/// G_i = 9w_i (e_i·F)(e_i·u) − 3w_i u·F (e_ī·F = −e_i·F).
+pub(super) struct SourceParts<T, V> {
+    ux: V,
+    uy: V,
+    /// 3 w_i u·F times the even scale, for the rest, axis and diagonal weights.
+    uf: [V; 3],
+    /// Per pair: A_i times the odd scale and 9w_i e_i·F times the even scale.
+    a: [T; 4],
+    b: [T; 4],
+}
+
+impl<T: Real, V: Lanes<T>> SourceParts<T, V> {
+    /// The parts for body force (fx, fy) (lattice units) at velocity u, scaled by
+    /// [even, odd] (an operator's 1 − ω/2 for the rate of each part).
+    #[inline(always)]
+    pub(super) fn new([even, odd]: [T; 2], ux: V, uy: V, fx: T, fy: T) -> Self {
+        let uf = ux * V::splat(fx) + uy * V::splat(fy);
+        let w3 = |i: usize| V::splat(even * T::from_f64(3.0 * W[i]));
+        let ef = [fx, fy, fx + fy, fy - fx];
+        let wk = |k: usize| W[lanes::PAIRS[k].0];
+        Self {
+            ux,
+            uy,
+            uf: [w3(0) * uf, w3(1) * uf, w3(5) * uf],
+            a: std::array::from_fn(|k| odd * T::from_f64(3.0 * wk(k)) * ef[k]),
+            b: std::array::from_fn(|k| even * T::from_f64(9.0 * wk(k)) * ef[k]),
+        }
+    }
+
+    /// The rest population's source (even).
+    #[inline(always)]
+    pub(super) fn rest(&self) -> V {
+        -self.uf[0]
+    }
+
+    /// (even, odd) of `lanes::PAIRS[k]`.
+    #[inline(always)]
+    pub(super) fn parts(&self, k: usize) -> (V, V) {
+        let (eu, w) = match k {
+            0 => (self.ux, 1),
+            1 => (self.uy, 1),
+            2 => (self.ux + self.uy, 2),
+            _ => (self.uy - self.ux, 2),
+        };
+        (V::splat(self.b[k]) * eu - self.uf[w], V::splat(self.a[k]))
+    }
+}
