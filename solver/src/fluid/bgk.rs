@@ -29,7 +29,7 @@ impl<T: Real> Bgk<T> {
         let (m0, jx, jy) = lanes::moments_stored::<T, V, CENTRED>(f);
         let (rho, drho) = density::<T, V, CENTRED>(m0);
         let ([ux, uy], mom) = velocity_momentum::<T, V, FORCED>(rho, jx, jy, fx, fy);
-        let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], mom, [ux, uy]);
+        let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], mom, [ux, uy], 1.0);
         let c = T::ONE - T::from_f64(0.5) * self.omega;
         let src = FORCED.then(|| SourceParts::<T, V>::new([c, c], ux, uy, fx, fy));
         let w = V::splat(self.omega);

@@ -172,20 +172,21 @@ impl<T: Real> Trt<T> {
         let (m0, jx, jy) = lanes::moments_stored::<T, V, CENTRED>(f);
         let (rho, drho) = density::<T, V, CENTRED>(m0);
         let ([ux, uy], mom) = velocity_momentum::<T, V, FORCED>(rho, jx, jy, fx, fy);
-        let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], mom, [ux, uy]);
+        // Twice the parts against the sums f_i ± f_ī, relaxed at half the rates: bitwise the
+        // halves relaxed at the rates, one product fewer for each.
+        let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], mom, [ux, uy], 2.0);
         let h = T::from_f64(0.5);
         let c = [T::ONE - h * self.omega_plus, T::ONE - h * self.omega_minus];
         let src = FORCED.then(|| SourceParts::<T, V>::new(c, ux, uy, fx, fy));
-        let (wp, wm) = (V::splat(self.omega_plus), V::splat(self.omega_minus));
-        let hv = V::splat(h);
-        f[0] = f[0] + wp * (eq.rest() - f[0]);
+        let (hp, hm) = (V::splat(h * self.omega_plus), V::splat(h * self.omega_minus));
+        f[0] = f[0] + hp * (eq.rest() - (f[0] + f[0]));
         if let Some(s) = &src {
             f[0] = f[0] + s.rest();
         }
         each_pair!((k, i, j) => {
             let (even, odd) = eq.parts(k);
-            let mut de = wp * (even - hv * (f[i] + f[j]));
-            let mut dm = wm * (odd - hv * (f[i] - f[j]));
+            let mut de = hp * (even - (f[i] + f[j]));
+            let mut dm = hm * (odd - (f[i] - f[j]));
             if let Some(s) = &src {
                 let (se, so) = s.parts(k);
                 de = de + se;

@@ -32,23 +32,27 @@ pub(super) struct EquilibriumParts<T, V, const CENTRED: bool> {
     aux: [V; 3],
     /// Centred: the momentum ρu.
     j: [V; 2],
+    scale: f64,
     _t: std::marker::PhantomData<T>,
 }
 
 impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> {
-    /// From [ρ, ρ − 1], the momentum ρu and u (ρ − 1 and ρu are read only when `CENTRED`).
+    /// From [ρ, ρ − 1], the momentum ρu and u (ρ − 1 and ρu are read only when `CENTRED`),
+    /// every part times `scale`, a power of two (exact: TRT takes twice the parts, so that its
+    /// halves (f_i ± f_ī)/2 need no product).
     #[inline(always)]
-    pub(super) fn new([rho, drho]: [V; 2], j: [V; 2], [ux, uy]: [V; 2]) -> Self {
+    pub(super) fn new([rho, drho]: [V; 2], j: [V; 2], [ux, uy]: [V; 2], scale: f64) -> Self {
         let c = |x: f64| V::splat(T::from_f64(x));
+        let w = |i: usize| c(scale * W[i]);
         let (ux2, uy2) = (ux * ux, uy * uy);
         let usq = c(1.5) * (ux2 + uy2);
-        let wr = [c(W[0]) * rho, c(W[1]) * rho, c(W[5]) * rho];
+        let wr = [w(0) * rho, w(1) * rho, w(5) * rho];
         let (base, aux) = if CENTRED {
-            (usq, [c(W[0]) * drho, c(W[1]) * drho, c(W[5]) * drho])
+            (usq, [w(0) * drho, w(1) * drho, w(5) * drho])
         } else {
-            (c(1.0) - usq, [rho, c(3.0 * W[1]) * rho, c(3.0 * W[5]) * rho])
+            (c(1.0) - usq, [rho, c(3.0 * scale * W[1]) * rho, c(3.0 * scale * W[5]) * rho])
         };
-        Self { ux, uy, ux2, uy2, base, wr, aux, j, _t: std::marker::PhantomData }
+        Self { ux, uy, ux2, uy2, base, wr, aux, j, scale, _t: std::marker::PhantomData }
     }
 
     /// f_0^eq (e_0·u = 0), in the stored form.
@@ -85,7 +89,7 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> 
                 2 => self.j[0] + self.j[1],
                 _ => self.j[1] - self.j[0],
             };
-            (self.aux[w] + self.wr[w] * (q - self.base), c(3.0 * W[if w == 1 { 1 } else { 5 }]) * ej)
+            (self.aux[w] + self.wr[w] * (q - self.base), c(3.0 * self.scale * W[if w == 1 { 1 } else { 5 }]) * ej)
         } else {
             let eu = match k {
                 0 => self.ux,
