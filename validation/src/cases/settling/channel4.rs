@@ -160,7 +160,7 @@ impl Case for SettlingChannel4 {
             push_series(&mut series, traj, &format!("nu_{:e}", run.nu), setup.viscosity(), d);
             if run.fem && fidelity != Fidelity::Quick {
                 checks.push(fem_check(
-                    format!("ν = {:e} (Re ≈ {re:.1}): terminal velocity (m/s) against FEM", run.nu),
+                    format!("ν = {:e}: terminal velocity (m/s) against FEM", run.nu),
                     terminal.velocity,
                     &fem,
                     0.05,
@@ -169,12 +169,9 @@ impl Case for SettlingChannel4 {
             }
             if fidelity != Fidelity::Quick {
                 checks.push(Check::at_least(
-                    format!(
-                        "ν = {:e} (Re ≈ {re:.1}) settles in the expected mode, {} (1 = yes; got {})",
-                        run.nu,
-                        run.expected.name(),
-                        stats.mode.name()
-                    ),
+                    // The name holds what is expected only, so the check list is the same whatever
+                    // the run does; the mode found and the Re are in the section's table.
+                    format!("ν = {:e} settles in the expected mode, {} (1 = yes)", run.nu, run.expected.name()),
                     if stats.mode == run.expected { 1.0 } else { 0.0 },
                     1.0,
                     "Feng, Hu & Joseph (1994, JFM 261): with rising Re the disc reaches the centreline monotonically, then with a damped overshoot, then oscillates about it",
@@ -233,7 +230,7 @@ impl Case for SettlingChannel4 {
             } else {
                 if run.fem {
                     checks.push(fem_check(
-                        format!("ν = {:e} (Re ≈ {re:.1}), ME + TRT: terminal velocity (m/s) against FEM", run.nu),
+                        format!("ν = {:e}, ME + TRT: terminal velocity (m/s) against FEM", run.nu),
                         terminal.velocity,
                         &fem,
                         0.01,
@@ -241,12 +238,7 @@ impl Case for SettlingChannel4 {
                     ));
                 }
                 checks.push(Check::at_least(
-                    format!(
-                        "ν = {:e} (Re ≈ {re:.1}), ME + TRT, settles in the expected mode, {} (1 = yes; got {})",
-                        run.nu,
-                        run.expected.name(),
-                        stats.mode.name()
-                    ),
+                    format!("ν = {:e}, ME + TRT, settles in the expected mode, {} (1 = yes)", run.nu, run.expected.name()),
                     if stats.mode == run.expected { 1.0 } else { 0.0 },
                     1.0,
                     "Feng, Hu & Joseph (1994, JFM 261): monotone, then damped overshoot, then sustained oscillation as Re rises",
