@@ -25,10 +25,10 @@ fn run<T: Real, C: Into<CollisionOperator<T>>, const F: bool>(op: C, stores: Sto
     cfg.stores = stores;
     cfg.isa = Isa::detect();
     let (fx, fy) = (T::from_f64(1e-6), T::from_f64(-1e-6));
+    let centred = std::env::var("LAB_CENTRED").is_ok_and(|v| v == "1");
     let t0 = std::time::Instant::now();
     for s in 0..steps {
         let (src, dst) = if s % 2 == 0 { (&a, &mut b) } else { (&b, &mut a) };
-        let centred = std::env::var("LAB_CENTRED").is_ok();
         let r = stream_collide_stored(src, dst, &layout, &op, F.then_some([fx, fy]), centred, cfg);
         assert!(r.is_none());
     }

@@ -1,4 +1,4 @@
-//! BGK, the single-relaxation-time operator: f_i ← (1 − ω) f_i + ω f_i^eq (+ (1 − ω/2) S_i
+//! BGK, the single-relaxation-time operator: f_i ← f_i + ω (f_i^eq − f_i) (+ (1 − ω/2) S_i
 //! with Guo forcing), ω = 1/τ.
 //!
 //! Relaxed pair by pair from the equilibrium's and the source's even and odd parts

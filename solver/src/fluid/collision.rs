@@ -173,7 +173,8 @@ impl<T: Real> Trt<T> {
         let (rho, drho) = density::<T, V, CENTRED>(m0);
         let ([ux, uy], mom) = velocity_momentum::<T, V, FORCED>(rho, jx, jy, fx, fy);
         // Twice the parts against the sums f_i ± f_ī, relaxed at half the rates: bitwise the
-        // halves relaxed at the rates, one product fewer for each.
+        // halves relaxed at the rates (powers of two scale exactly, for normal values), one
+        // product fewer for each.
         let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], mom, [ux, uy], 2.0);
         let h = T::from_f64(0.5);
         let c = [T::ONE - h * self.omega_plus, T::ONE - h * self.omega_minus];
@@ -463,8 +464,8 @@ mod tests {
     #[test]
     fn bgk_and_trt_match_the_textbook_formulas_to_round_off() {
         // The lane forms sum the moments in groups and build the equilibrium from shared even
-        // and odd parts, so they round otherwise than the textbook: 4 ulps of the largest term
-        // (ω f_i^eq ≤ 0.7) are allowed.
+        // and odd parts, so they round otherwise than the textbook: 4ε × 0.7 absolute is
+        // allowed, four unit round-offs of the largest intermediate (ω f_i^eq ≤ 0.7).
         let tau = 0.7;
         let trt = Trt::<f64>::new(tau, 3.0 / 16.0);
         let bgk = Bgk::<f64>::new(tau);
@@ -497,15 +498,15 @@ mod tests {
                         b[i] += (1.0 - 0.5 * w) * s[i];
                     }
                 }
-                let ulps = 4.0 * f64::EPSILON * 0.7;
-                assert!(max_diff(&a, &b) < ulps, "BGK {force:?}: {}", max_diff(&a, &b));
+                let tol = 4.0 * f64::EPSILON * 0.7;
+                assert!(max_diff(&a, &b) < tol, "BGK {force:?}: {}", max_diff(&a, &b));
                 let (mut c, mut d) = (f0, f0);
                 match force {
                     Some((fx, fy)) => trt.collide::<true>(&mut c, fx, fy),
                     None => trt.collide::<false>(&mut c, 0.0, 0.0),
                 };
                 textbook(&mut d, trt.omega_plus, Some(trt.omega_minus), force);
-                assert!(max_diff(&c, &d) < ulps, "TRT {force:?}: {}", max_diff(&c, &d));
+                assert!(max_diff(&c, &d) < tol, "TRT {force:?}: {}", max_diff(&c, &d));
             }
         }
     }

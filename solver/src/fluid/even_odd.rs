@@ -42,6 +42,7 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> 
     /// halves (f_i ± f_ī)/2 need no product).
     #[inline(always)]
     pub(super) fn new([rho, drho]: [V; 2], j: [V; 2], [ux, uy]: [V; 2], scale: f64) -> Self {
+        debug_assert!(scale > 0.0 && scale.to_bits() & ((1 << 52) - 1) == 0, "scale {scale} is not a power of two");
         let c = |x: f64| V::splat(T::from_f64(x));
         let w = |i: usize| c(scale * W[i]);
         let (ux2, uy2) = (ux * ux, uy * uy);

@@ -5,9 +5,10 @@
 //!
 //! The equilibrium and the Guo source here are the textbook formulas of [`crate::lattice`] and
 //! [`super::forcing`] evaluated with the same roundings (the tests check bitwise equality; the
-//! moments group their sums and agree to round-off), but without the products by the zero components of e_i and with
-//! the terms an opposite pair shares computed once: e_ī·u = −e_i·u exactly, so 3 e_i·u and
-//! 4.5 (e_i·u)² serve both (about 40 fewer vector operations per block).
+//! moments group their sums and agree to round-off), but without the products by the zero
+//! components of e_i and with the terms an opposite pair shares computed once: e_ī·u = −e_i·u
+//! exactly, so 3 e_i·u and 4.5 (e_i·u)² serve both (about 40 fewer vector operations per
+//! block).
 
 use crate::lattice::{Q, W};
 use crate::real::Real;
@@ -191,8 +192,8 @@ pub fn equilibrium_stored<T: Real, V: Lanes<T>, const CENTRED: bool>(rho: [V; 2]
 pub const PAIRS: [(usize, usize); 4] = [(1, 3), (2, 4), (5, 7), (6, 8)];
 
 /// The equilibrium's node-wide terms, from which [`Equilibrium::pair`] gives one opposite
-/// pair at a time. (Relaxing pair by pair from this, to keep fewer registers live, measured
-/// more instructions per update than relaxing from the whole [`equilibrium`] array.)
+/// pair at a time, in the textbook's roundings (KBC and [`equilibrium_stored`] use it; BGK and
+/// TRT relax from `even_odd::EquilibriumParts`, which rounds otherwise).
 /// `CENTRED` gives the zero-centred form f_i^eq − w_i (see [`equilibrium_stored`]).
 #[derive(Clone, Copy)]
 pub struct Equilibrium<T, V, const CENTRED: bool = false> {
@@ -245,9 +246,9 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> Equilibrium<T, V, CENTRED> {
     }
 
     /// The even and odd parts (f_i^eq ± f_ī^eq)/2 of `PAIRS[k]`, in the centred form: w_i δρ +
-    /// (w_i ρ)(4.5 (e_i·u)² − 1.5 u²) and 3 w_i e_i·(ρu). TRT relaxes these parts; taking them
-    /// from the two rounded populations instead loses the even part, O(u²), in the round-off
-    /// of the odd one, O(u): in f32 that error grew with the number of steps.
+    /// (w_i ρ)(4.5 (e_i·u)² − 1.5 u²) and 3 w_i e_i·(ρu), from which the centred pair is
+    /// built: taking the parts from the two rounded populations instead loses the even part,
+    /// O(u²), in the round-off of the odd one, O(u) (in f32 that error grew with the steps).
     #[inline(always)]
     pub fn parts(&self, k: usize) -> (V, V) {
         let c = |x: f64| V::splat(T::from_f64(x));

@@ -54,10 +54,9 @@ fn fluid_at_rest_stays_at_rest(east: SideCondition) {
         south: SideCondition::Wall,
         north: SideCondition::MovingWall { velocity: [0.0, 0.0] },
     };
-    // Round-off walks: |ρ − 1| reaches about 1e-15 within ten steps and u follows it (the
-    // kernel of one revision reached |u| = 1.1e-15 at step 2000, the next 1.9e-15, both without
-    // a trend); a current driven by an inconsistent boundary grows orders of magnitude beyond
-    // 1e-14, the bound for both.
+    // Round-off walks: |ρ − 1| reaches about 1e-15 within ten steps and u follows it, without a
+    // trend (|u| between 1e-15 and 2e-15 at steps 200 and 2000 measured); 1e-14 leaves a factor
+    // of five for the walk and catches a current that grows with the steps.
     for op in operators(0.7) {
         let mut fluid = Fluid::<f64>::new(12, 9, op, &sides, None, None);
         for _ in 0..2000 {
