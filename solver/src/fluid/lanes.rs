@@ -101,9 +101,11 @@ impl<T: Real> Lanes<T> for T {
     }
 }
 
-/// One population of `W` consecutive nodes (lattice units).
+/// One population of `W` consecutive nodes (lattice units). Cache-line aligned, so that where
+/// LLVM keeps a block's populations in memory they never straddle two lines (the kernels'
+/// frames are realigned for it, see `Kernel::band_generic`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(transparent)]
+#[repr(C, align(64))]
 pub struct Pack<T, const W: usize>(pub [T; W]);
 
 macro_rules! lanewise {

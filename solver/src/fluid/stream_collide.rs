@@ -299,6 +299,12 @@ impl<T: Real> Kernel<T> {
         nt: bool,
         rows: std::ops::Range<usize>,
     ) -> Option<usize> {
+        // LLVM spills vector registers to slots aligned only as far as the frame is, and the
+        // frame is aligned only to 16 bytes: 32-byte spills then straddled cache lines or not
+        // depending on the caller's stack depth, and the same kernel ran up to 5× slower from
+        // some call sites. A 64-byte aligned local that escapes makes LLVM realign the frame.
+        let anchor = FrameAnchor([0u8; BLOCK_BYTES]);
+        std::hint::black_box(&anchor);
         // L: nodes per cache line of one population; W: nodes per vector register. The
         // conditions are constants, so an instance names only its own row shape.
         let mut first = None;
@@ -375,8 +381,8 @@ impl<T: Real> Kernel<T> {
             n = aligned;
             let lines_end = n + (end - n) / L * L;
             let plane = self.layout.plane();
-            let mut line = [[T::ZERO; L]; Q];
-            let head = line.as_mut_ptr().cast::<T>();
+            let mut line = LineBuffer([[T::ZERO; L]; Q]);
+            let head = line.0.as_mut_ptr().cast::<T>();
             while n < lines_end {
                 for r in 0..L / W - 1 {
                     // Into the line buffer: population i at head + i·L + r·W, (r + 1)·W ≤ L − W.
@@ -499,6 +505,16 @@ impl<T: Real> Kernel<T> {
         (rho > T::ZERO) & (ux * ux + uy * uy < T::from_f64(CS2))
     }
 }
+
+/// A cache-line aligned local whose only job is to make LLVM realign a kernel's frame.
+#[repr(C, align(64))]
+struct FrameAnchor([u8; BLOCK_BYTES]);
+
+/// The first blocks of a line of each population, waiting to be streamed with the last one.
+/// Cache-line aligned, so that where it stays in memory no block stored into it and read back
+/// straddles two lines.
+#[repr(C, align(64))]
+struct LineBuffer<T, const L: usize>([[T; L]; Q]);
 
 /// Writes one cache line (`p` aligned to 64 bytes) with non-temporal stores: the first L − W
 /// values from `head` (L values readable), the last W from `last`, one register (W values) at a time.
