@@ -80,11 +80,13 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
     let load = |l: Option<[f64; 3]>| l.map(|l| format!("{:.2}", l[0])).unwrap_or_else(|| "?".into());
     let mut s = String::new();
     s.push_str(&format!(
-        "`lbdem bench{}` on {} ({} threads, kernel instance `{}`, L3 reported as {}, transparent huge pages `{}`), in {:.0} s. \
+        "`lbdem bench{}` at commit `{}`{} on {} ({} threads, kernel instance `{}`, L3 reported as {}, transparent huge pages `{}`), in {:.0} s. \
          One-minute load average {} before and {} after: the machine may be shared, so every number is \
          the median of interleaved rounds, and \"CPU share\" is the median fraction of the run's thread \
          time the process actually got on a CPU (1 on an idle machine). Raw numbers: [bench/performance.json](bench/performance.json).\n\n",
         if r.quick { " --quick" } else { "" },
+        r.provenance.build.commit.get(..10).unwrap_or(&r.provenance.build.commit),
+        if r.provenance.build.dirty { " (**built from a modified tree**)" } else { "" },
         m.cpu,
         m.threads,
         m.isa,
@@ -360,6 +362,17 @@ mod tests {
         assert!(s.contains("**Against lbmpy**"), "{s}");
         assert!(s.contains("not run: started without `--compare lbmpy`"), "{s}");
         assert!(s.contains("bash benches/competitors/lbmpy/setup.sh"), "{s}");
+    }
+
+    #[test]
+    fn section_names_the_commit_and_flags_a_modified_tree() {
+        let mut r = report(12.0, 22.0);
+        r.provenance.build.commit = "0123456789abcdef".into();
+        r.provenance.build.dirty = false;
+        let s = section(&r, 256, 2048);
+        assert!(s.contains("at commit `0123456789` on"), "{s}");
+        r.provenance.build.dirty = true;
+        assert!(section(&r, 256, 2048).contains("`0123456789` (**built from a modified tree**)"));
     }
 
     #[test]
