@@ -23,6 +23,10 @@
 //!   lines before they are streamed ([`BLOCK_BYTES`]).
 //! - Rows are split across rayon tasks of about 16 k nodes; nothing is allocated and no index
 //!   is bounds-checked inside a step.
+//! - Each band realigns its stack frame to 64 bytes (`Kernel::band_generic`): LLVM spills
+//!   vector registers there, and in a 16-byte aligned frame whether a 32-byte spill straddles a
+//!   cache line depended on the caller's stack depth, which made one kernel up to 5× slower from
+//!   some call sites than from others.
 
 use super::collision::Collide;
 use super::lanes::{each_population, Pack};
