@@ -101,9 +101,9 @@ impl<T: Real> Lanes<T> for T {
     }
 }
 
-/// One population of `W` consecutive nodes (lattice units). Cache-line aligned, so that where
-/// LLVM keeps a block's populations in memory they never straddle two lines (the kernels'
-/// frames are realigned for it, see `Kernel::band_generic`).
+/// One population of `W` consecutive nodes (lattice units). Cache-line aligned (narrower packs
+/// are padded to 64 bytes): where LLVM keeps a block's populations in memory, as the AVX-512
+/// instances do, they then never straddle two lines.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub struct Pack<T, const W: usize>(pub [T; W]);

@@ -23,10 +23,10 @@
 //!   lines before they are streamed ([`BLOCK_BYTES`]).
 //! - Rows are split across rayon tasks of about 16 k nodes; nothing is allocated and no index
 //!   is bounds-checked inside a step.
-//! - Each band realigns its stack frame to 64 bytes (`Kernel::band_generic`): LLVM spills
-//!   vector registers there, and in a 16-byte aligned frame whether a 32-byte spill straddles a
-//!   cache line depended on the caller's stack depth, which made one kernel up to 5× slower from
-//!   some call sites than from others.
+//! - Each band realigns its stack frame to 64 bytes (`Kernel::band_generic`): LLVM aligns
+//!   vector spill slots beyond 16 bytes only in a frame it realigns anyway, so whether a 32- or
+//!   64-byte spill straddled a cache line depended on the caller's stack depth, and one kernel
+//!   ran up to 5× slower from some call sites than from others.
 
 use super::collision::Collide;
 use super::lanes::{each_population, Pack};
@@ -303,11 +303,9 @@ impl<T: Real> Kernel<T> {
         nt: bool,
         rows: std::ops::Range<usize>,
     ) -> Option<usize> {
-        // LLVM spills vector registers to slots aligned only as far as the frame is, and the
-        // frame is aligned only to 16 bytes: 32-byte spills then straddled cache lines or not
-        // depending on the caller's stack depth, and the same kernel ran up to 5× slower from
-        // some call sites. A 64-byte aligned local that escapes makes LLVM realign the frame.
-        let anchor = FrameAnchor([0u8; BLOCK_BYTES]);
+        // A 64-byte aligned local that escapes makes LLVM realign this frame, and with it the
+        // slots it spills vector registers to (see the module docs).
+        let anchor = FrameAnchor(0);
         std::hint::black_box(&anchor);
         // L: nodes per cache line of one population; W: nodes per vector register. The
         // conditions are constants, so an instance names only its own row shape.
@@ -512,7 +510,7 @@ impl<T: Real> Kernel<T> {
 
 /// A cache-line aligned local whose only job is to make LLVM realign a kernel's frame.
 #[repr(C, align(64))]
-struct FrameAnchor([u8; BLOCK_BYTES]);
+struct FrameAnchor(u8);
 
 /// The first blocks of a line of each population, waiting to be streamed with the last one.
 /// Cache-line aligned, so that where it stays in memory no block stored into it and read back

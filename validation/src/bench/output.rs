@@ -80,13 +80,12 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
     let load = |l: Option<[f64; 3]>| l.map(|l| format!("{:.2}", l[0])).unwrap_or_else(|| "?".into());
     let mut s = String::new();
     s.push_str(&format!(
-        "`lbdem bench{}` at commit `{}`{} on {} ({} threads, kernel instance `{}`, L3 reported as {}, transparent huge pages `{}`), in {:.0} s. \
+        "`lbdem bench{}` at commit `{}` on {} ({} threads, kernel instance `{}`, L3 reported as {}, transparent huge pages `{}`), in {:.0} s. \
          One-minute load average {} before and {} after: the machine may be shared, so every number is \
          the median of interleaved rounds, and \"CPU share\" is the median fraction of the run's thread \
          time the process actually got on a CPU (1 on an idle machine). Raw numbers: [bench/performance.json](bench/performance.json).\n\n",
         if r.quick { " --quick" } else { "" },
-        r.provenance.build.commit.get(..10).unwrap_or(&r.provenance.build.commit),
-        if r.provenance.build.dirty { " (**built from a modified tree**)" } else { "" },
+        r.provenance.build.short(),
         m.cpu,
         m.threads,
         m.isa,
@@ -372,7 +371,8 @@ mod tests {
         let s = section(&r, 256, 2048);
         assert!(s.contains("at commit `0123456789` on"), "{s}");
         r.provenance.build.dirty = true;
-        assert!(section(&r, 256, 2048).contains("`0123456789` (**built from a modified tree**)"));
+        let s = section(&r, 256, 2048);
+        assert!(s.contains("at commit `0123456789+dirty` on"), "{s}");
     }
 
     #[test]
