@@ -1,9 +1,9 @@
 //! Lab: runs `steps` bare kernel steps of one path, for instruction counting under valgrind
 //! (difference two step counts). Not part of the product.
-//! usage: [LAB_THREADS=t] [LAB_CENTRED=1] ipu_lab f32|f64 bgk|trt|mrt forced|free cached|nt N STEPS
+//! usage: [LAB_THREADS=t] [LAB_CENTRED=1] ipu_lab f32|f64 bgk|trt|mrt|kbc forced|free cached|nt N STEPS
 #![allow(clippy::all)]
 use solver::fluid::stream_collide::{stream_collide_stored, Isa, KernelConfig, Stores};
-use solver::fluid::{Bgk, CollisionOperator, Layout, Mrt, Trt};
+use solver::fluid::{Bgk, CollisionOperator, Kbc, Layout, Mrt, Trt};
 use solver::lattice::equilibrium;
 use solver::Real;
 
@@ -45,6 +45,8 @@ fn go<T: Real>(op: &str, forced: bool, stores: Stores, n: usize, steps: usize) {
         ("trt", true) => run::<T, _, true>(Trt::<T>::new(tau, 3.0 / 16.0), stores, n, steps),
         ("mrt", false) => run::<T, _, false>(Mrt::<T>::new(tau, 1.64, 1.54, 1.9), stores, n, steps),
         ("mrt", true) => run::<T, _, true>(Mrt::<T>::new(tau, 1.64, 1.54, 1.9), stores, n, steps),
+        ("kbc", false) => run::<T, _, false>(Kbc::<T>::new(tau), stores, n, steps),
+        ("kbc", true) => run::<T, _, true>(Kbc::<T>::new(tau), stores, n, steps),
         _ => panic!("operator"),
     }
 }

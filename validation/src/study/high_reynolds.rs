@@ -16,6 +16,7 @@
 
 use super::shear_layer::{self, Outcome};
 use super::stability::{count_updates, operator, MinimumTau, TAU_MINUS_HALF_MIN};
+use rayon::prelude::*;
 use serde::Serialize;
 use solver::fluid::Fluid;
 
@@ -279,10 +280,12 @@ pub fn minimum_tau(op: &'static str, u: f64, at_re: &Outcome, g: &HighReGrid) ->
 }
 
 /// The test's cases and its smallest stable τ − ½ rows; `progress` gets a line per case.
-pub fn run_all(g: &HighReGrid, progress: &dyn Fn(&str)) -> (Vec<HighReCase>, Vec<MinimumTau>) {
-    let (mut cases, mut rows) = (Vec::new(), Vec::new());
-    for &op in &g.operators {
-        for &u in &g.us {
+pub fn run_all(g: &HighReGrid, progress: &(dyn Fn(&str) + Sync)) -> (Vec<HighReCase>, Vec<MinimumTau>) {
+    // Side by side, as the stability maps: each run gives the same bits on any thread.
+    let jobs: Vec<(&'static str, f64)> =
+        g.operators.iter().flat_map(|&op| g.us.iter().map(move |&u| (op, u))).collect();
+    jobs.par_iter()
+        .map(|&(op, u)| {
             let c = case(op, u, g);
             progress(&format!(
                 "{TEST} {op} u={u} ({n}² against {r}²): {} / reference {}, enstrophy differs by {:.3e}, energy by {:.3e}: {}",
@@ -294,11 +297,10 @@ pub fn run_all(g: &HighReGrid, progress: &dyn Fn(&str)) -> (Vec<HighReCase>, Vec
                 n = g.n,
                 r = g.reference_n
             ));
-            rows.push(minimum_tau(op, u, &c.outcome, g));
-            cases.push(c);
-        }
-    }
-    (cases, rows)
+            let row = minimum_tau(op, u, &c.outcome, g);
+            (c, row)
+        })
+        .unzip()
 }
 
 /// The README table of the test.

@@ -24,6 +24,7 @@ use crate::cases::cylinder_setup::{
 };
 use crate::cases::Fidelity;
 use crate::report::format_value;
+use rayon::prelude::*;
 use serde::Serialize;
 use solver::fluid::CollisionOperator;
 use solver::scene::CollisionSpec;
@@ -404,8 +405,53 @@ fn minimum_tau(m: &StabilityMap, j: usize, g: &Grid) -> MinimumTau {
     }
 }
 
+/// The operators mapped on `test`.
+fn operators_of(test: &str) -> Vec<&'static str> {
+    if test == "shear-layer" {
+        SHEAR_LAYER_OPERATORS.to_vec()
+    } else {
+        CYLINDER_OPERATORS.to_vec()
+    }
+}
+
+/// Whether map `m` is stable wherever `bgk` (the same test) is: on the grid's cells, and at
+/// BGK's bisected limit at each u, which may fall between grid values.
+fn contains_bgk(bgk: &StabilityMap, m: &StabilityMap, minimum: &[MinimumTau], g: &Grid) -> Containment {
+    let test = m.test;
+    let mut violations = Vec::new();
+    let (mut nb, mut no) = (0, 0);
+    for j in 0..m.u.len() {
+        for i in 0..m.tau_minus_half.len() {
+            nb += bgk.stable(i, j) as usize;
+            no += m.stable(i, j) as usize;
+            if bgk.stable(i, j) && !m.stable(i, j) {
+                violations.push((m.tau_minus_half[i], m.u[j]));
+            }
+        }
+    }
+    let mut limit_violations = Vec::new();
+    for b in minimum.iter().filter(|r| r.test == test && r.operator == "bgk") {
+        let Some(t) = b.refined_tau_minus_half else { continue };
+        let own = minimum.iter().find(|r| r.test == test && r.operator == m.operator && r.u == b.u);
+        // Below its own bisected limit the operator is known stable; otherwise run it.
+        let known = own.and_then(|r| r.refined_tau_minus_half).is_some_and(|o| o <= t);
+        if !known && !run_cell(test, m.operator, g, t, b.u).stable() {
+            limit_violations.push((b.u, t));
+        }
+    }
+    Containment {
+        test,
+        operator: m.operator,
+        bgk_stable_cells: nb,
+        operator_stable_cells: no,
+        contains: violations.is_empty() && limit_violations.is_empty(),
+        violations,
+        limit_violations,
+    }
+}
+
 /// Runs the study of `fidelity`; `progress` gets a line per finished row or case.
-pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
+pub fn run(fidelity: Fidelity, progress: &(dyn Fn(&str) + Sync)) -> StabilityStudy {
     let g = grid(fidelity);
     let start = std::time::Instant::now();
     let made_before = UPDATES.load(Ordering::Relaxed);
@@ -420,72 +466,61 @@ pub fn run(fidelity: Fidelity, progress: &dyn Fn(&str)) -> StabilityStudy {
         budget.cylinder_bisections,
         budget.high_reynolds
     ));
-    let mut maps = Vec::new();
     let mut tests: Vec<&'static str> = vec!["shear-layer"];
     if g.cylinder {
         tests.push("cylinder");
     }
-    for &test in &tests {
-        let ops: Vec<&'static str> =
-            if test == "shear-layer" { SHEAR_LAYER_OPERATORS.to_vec() } else { CYLINDER_OPERATORS.to_vec() };
-        for op in ops {
-            let mut cells = Vec::new();
-            for &u in &g.us {
-                let row: Vec<Outcome> = g.taus.iter().map(|&t| run_cell(test, op, &g, t, u)).collect();
-                let stable = row.iter().filter(|c| c.stable()).count();
-                progress(&format!("stability {test} {op} u={u}: {stable}/{} stable", row.len()));
-                cells.push(row);
-            }
-            maps.push(StabilityMap { test, operator: op, tau_minus_half: g.taus.clone(), u: g.us.clone(), cells });
-        }
-    }
-
-    let mut minimum = Vec::new();
-    for m in &maps {
-        for j in 0..m.u.len() {
-            let r = minimum_tau(m, j, &g);
-            progress(&r.progress_line());
-            minimum.push(r);
-        }
-    }
-
-    let mut containment = Vec::new();
-    for &test in &tests {
-        let Some(bgk) = maps.iter().find(|m| m.test == test && m.operator == "bgk") else { continue };
-        for m in maps.iter().filter(|m| m.test == test && m.operator != "bgk") {
-            let mut violations = Vec::new();
-            let (mut nb, mut no) = (0, 0);
-            for j in 0..m.u.len() {
-                for i in 0..m.tau_minus_half.len() {
-                    nb += bgk.stable(i, j) as usize;
-                    no += m.stable(i, j) as usize;
-                    if bgk.stable(i, j) && !m.stable(i, j) {
-                        violations.push((m.tau_minus_half[i], m.u[j]));
-                    }
-                }
-            }
-            // At BGK's bisected limit, which may fall between grid values.
-            let mut limit_violations = Vec::new();
-            for b in minimum.iter().filter(|r| r.test == test && r.operator == "bgk") {
-                let Some(t) = b.refined_tau_minus_half else { continue };
-                let own = minimum.iter().find(|r| r.test == test && r.operator == m.operator && r.u == b.u);
-                // Below its own bisected limit the operator is known stable; otherwise run it.
-                let known = own.and_then(|r| r.refined_tau_minus_half).is_some_and(|o| o <= t);
-                if !known && !run_cell(test, m.operator, &g, t, b.u).stable() {
-                    limit_violations.push((b.u, t));
-                }
-            }
-            containment.push(Containment {
+    // Independent runs go side by side, one per worker: these grids are too small for the
+    // kernel's row split to keep two cores busy (the quick study ran as fast on one thread as
+    // on two), and a run gives the same bits whichever thread runs it.
+    let us = &g.us;
+    let rows: Vec<(&'static str, &'static str, f64)> = tests
+        .iter()
+        .flat_map(|&test| operators_of(test).into_iter().flat_map(move |op| us.iter().map(move |&u| (test, op, u))))
+        .collect();
+    let jobs: Vec<(&'static str, &'static str, f64, f64)> =
+        rows.iter().flat_map(|&(test, op, u)| g.taus.iter().map(move |&t| (test, op, u, t))).collect();
+    let outcomes: Vec<Outcome> = jobs
+        .par_iter()
+        .map(|&(test, op, u, t)| {
+            let o = run_cell(test, op, &g, t, u);
+            progress(&format!("stability {test} {op} u={u} τ − ½ = {}: {}", format_value(t), o.status));
+            o
+        })
+        .collect();
+    let mut maps: Vec<StabilityMap> = Vec::new();
+    for (&(test, op, u), row) in rows.iter().zip(outcomes.chunks(g.taus.len())) {
+        let stable = row.iter().filter(|c| c.stable()).count();
+        progress(&format!("stability {test} {op} u={u}: {stable}/{} stable", row.len()));
+        match maps.last_mut() {
+            Some(m) if m.test == test && m.operator == op => m.cells.push(row.to_vec()),
+            _ => maps.push(StabilityMap {
                 test,
-                operator: m.operator,
-                bgk_stable_cells: nb,
-                operator_stable_cells: no,
-                contains: violations.is_empty() && limit_violations.is_empty(),
-                violations,
-                limit_violations,
-            });
+                operator: op,
+                tau_minus_half: g.taus.clone(),
+                u: g.us.clone(),
+                cells: vec![row.to_vec()],
+            }),
         }
     }
+
+    let bracket: Vec<(usize, usize)> =
+        maps.iter().enumerate().flat_map(|(k, m)| (0..m.u.len()).map(move |j| (k, j))).collect();
+    let mut minimum: Vec<MinimumTau> = bracket
+        .par_iter()
+        .map(|&(k, j)| {
+            let r = minimum_tau(&maps[k], j, &g);
+            progress(&r.progress_line());
+            r
+        })
+        .collect();
+
+    let pairs: Vec<(&StabilityMap, &StabilityMap)> = tests
+        .iter()
+        .filter_map(|&test| maps.iter().find(|m| m.test == test && m.operator == "bgk"))
+        .flat_map(|bgk| maps.iter().filter(move |m| m.test == bgk.test && m.operator != "bgk").map(move |m| (bgk, m)))
+        .collect();
+    let containment: Vec<Containment> = pairs.par_iter().map(|&(bgk, m)| contains_bgk(bgk, m, &minimum, &g)).collect();
 
     let limit =
         |op: &str, u: f64| minimum.iter().find(|r| r.test == "shear-layer" && r.operator == op && r.u == u).cloned();
