@@ -1,11 +1,14 @@
-//! The boundary links in execution form: runs of periodic halo copies merged into strided
-//! block copies, every other rule applied link by link in its original order.
+//! The boundary links in execution form: runs of plain copies (periodic images and
+//! bounce-back, both f[to] = f[from]) merged into strided block copies, every other rule
+//! applied link by link in its original order.
 //!
 //! Why: on a small periodic domain the halo copies are a few thousand single links, applied
 //! serially before the parallel kernel. One by one they cost about 4 % of a 256² step on one
 //! thread and twice that share on two (measured with `benches/examples/overhead_lab.rs`); as
 //! row copies (north and south halos are contiguous in each plane) and strided column copies
-//! they cost a fraction of that.
+//! they cost a fraction of that. The bounce-back links of a channel's side walls are the same
+//! kind of copy: row copies along a south or north wall, one strided run per direction along
+//! a west or east wall.
 
 use super::boundary::{apply_rules, outflow_shift, Link, LinkRule, OutflowNodes};
 use super::layout::Layout;
@@ -33,7 +36,7 @@ pub struct LinkPlan<T> {
 
 impl<T: Real> LinkPlan<T> {
     /// Plans `links` (in the order [`apply_links`] would apply them). A maximal block of
-    /// consecutive `Copy` links is reordered (sorted by target) and merged into strided runs
+    /// consecutive `Copy` and `BounceBack` links is reordered (sorted by target) and merged into strided runs
     /// only when no link of the block reads what another one writes, so the result is the same
     /// as applying the links in order.
     pub fn new(mut links: Vec<Link<T>>) -> Self {
@@ -52,7 +55,7 @@ impl<T: Real> LinkPlan<T> {
                 bound = bound.max(r + 1);
             }
         }
-        let is_copy = |l: &Link<T>| matches!(l.rule, LinkRule::Copy { .. });
+        let is_copy = |l: &Link<T>| matches!(l.rule, LinkRule::Copy { .. } | LinkRule::BounceBack { .. });
         let mut k = 0;
         while k < links.len() {
             let start = k;
@@ -108,10 +111,10 @@ impl<T: Real> LinkPlan<T> {
     }
 }
 
-/// The block of `Copy` links as strided runs, or `None` when a link reads another's target.
+/// The block of plain copies as strided runs, or `None` when a link reads another's target.
 fn copy_runs<T>(block: &[Link<T>]) -> Option<Vec<Step>> {
     let from_of = |l: &Link<T>| match l.rule {
-        LinkRule::Copy { from } => from,
+        LinkRule::Copy { from } | LinkRule::BounceBack { from } => from,
         _ => unreachable!("a copy block holds only copies"),
     };
     let mut pairs: Vec<(usize, usize)> = block.iter().map(|l| (l.to, from_of(l))).collect();
@@ -161,6 +164,7 @@ mod tests {
         let mut solid = [false; 13 * 7];
         solid[3 * 13 + 5] = true;
         let walls = Sides::channel(SideCondition::Wall, SideCondition::Wall);
+        let upright = Sides { west: SideCondition::Wall, east: SideCondition::Wall, ..Sides::periodic() };
         let open = Sides {
             west: SideCondition::Outflow { density: 1.0 },
             east: SideCondition::Outflow { density: 0.99 },
@@ -171,6 +175,8 @@ mod tests {
             (Sides::periodic(), None),
             (Sides::periodic(), Some(&solid[..])),
             (walls, Some(&solid[..])),
+            (upright.clone(), None),
+            (upright, Some(&solid[..])),
             (open, Some(&solid[..])),
         ] {
             let links = build_links::<f64>(&layout, &sides, mask);
@@ -190,5 +196,16 @@ mod tests {
         let runs = plan.steps.iter().filter(|s| matches!(s, Step::Copy { .. })).count();
         // 4 sides × 3 directions × (one run along the side + the wrapped ends) and the corners.
         assert!(runs < 100, "{runs} runs for {} links", plan.links().len());
+    }
+
+    #[test]
+    fn side_wall_bounce_back_becomes_a_few_runs() {
+        // An upright channel (walls west and east), as the settling scenes: 652 rows.
+        let layout = Layout::new(30, 652);
+        let sides = Sides { west: SideCondition::Wall, east: SideCondition::Wall, ..Sides::periodic() };
+        let plan = LinkPlan::new(build_links::<f64>(&layout, &sides, None));
+        let rules = plan.steps.iter().filter(|s| matches!(s, Step::Rules { .. })).count();
+        let runs = plan.steps.iter().filter(|s| matches!(s, Step::Copy { .. })).count();
+        assert!(rules == 0 && runs < 100, "{runs} runs and {rules} rule blocks for {} links", plan.links().len());
     }
 }
