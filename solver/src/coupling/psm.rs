@@ -183,7 +183,8 @@ impl PartiallySaturatedCells {
     }
 
     /// Re-collides the covered cells: pulls their populations from `src` (as the bulk kernel
-    /// did), collides them with the PSM rule and overwrites `dst`; accumulates the loads on
+    /// did), takes the fluid collision the kernel wrote at their nodes in `dst`, collides them
+    /// with the PSM rule and overwrites `dst`; accumulates the loads on
     /// `discs` (which must be the discs the map was built for). `force` is the fluid's body
     /// force (lattice units), if any. Call it as the overlay of `Fluid::step_with`.
     pub fn collide<T: Real>(
@@ -226,16 +227,19 @@ impl PartiallySaturatedCells {
                 let base = groups[g0];
                 for k in g0..g1 {
                     let (a, b) = (groups[k], groups[k + 1]);
-                    let out = node.collide(&cells[a..b], discs, src, layout, op, force, &mut p[a - base..b - base]);
                     // SAFETY: the node is inside the Q planes of `dst` (asserted above), and
-                    // distinct runs of the map have distinct nodes, so no other block writes it.
+                    // distinct runs of the map have distinct nodes, so no other block reads or
+                    // writes it.
+                    let fluid = unsafe { shared.read(cells[a].node) };
+                    let out = node.collide(&cells[a..b], discs, src, fluid, layout, force, &mut p[a - base..b - base]);
                     unsafe { shared.write(cells[a].node, &out) };
                 }
             });
         } else {
             for k in 0..nodes {
                 let (a, b) = (groups[k], groups[k + 1]);
-                let out = node.collide(&cells[a..b], discs, src, layout, op, force, &mut self.parts[a..b]);
+                let fluid = std::array::from_fn(|i| dst[layout.at(i, cells[a].node)]);
+                let out = node.collide(&cells[a..b], discs, src, fluid, layout, force, &mut self.parts[a..b]);
                 for (i, v) in out.iter().enumerate() {
                     dst[layout.at(i, cells[a].node)] = T::from_f64(*v);
                 }
@@ -267,6 +271,15 @@ unsafe impl<T: Send> Send for Planes<T> {}
 unsafe impl<T: Send> Sync for Planes<T> {}
 
 impl<T: Real> Planes<T> {
+    /// The Q populations of `node`.
+    ///
+    /// # Safety
+    /// As [`Planes::write`].
+    #[inline]
+    unsafe fn read(&self, node: usize) -> [T; Q] {
+        std::array::from_fn(|i| *self.ptr.add(i * self.plane + node))
+    }
+
     /// Writes the Q populations of `node`.
     ///
     /// # Safety
@@ -289,8 +302,9 @@ struct NodeCollision {
 }
 
 impl NodeCollision {
-    /// The new populations of the node of `group` (its cells, one per disc covering it), and
-    /// each cell's (B, F_x, F_y, T) on its disc into `parts`.
+    /// The new populations of the node of `group` (its cells, one per disc covering it) from
+    /// `fluid`, the kernel's collision of the node, and each cell's (B, F_x, F_y, T) on its
+    /// disc into `parts`.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn collide<T: Real>(
@@ -298,8 +312,8 @@ impl NodeCollision {
         group: &[CoveredCell],
         discs: &[SolidDisc],
         src: &[T],
+        fluid: [T; Q],
         layout: &Layout,
-        op: &CollisionOperator<T>,
         force: Option<(T, T)>,
         parts: &mut [[f64; 4]],
     ) -> [f64; Q] {
@@ -308,11 +322,10 @@ impl NodeCollision {
         for i in 0..Q {
             f[i] = src[layout.at(i, (node as isize + self.offsets[i]) as usize)];
         }
-        let mut c = f;
-        let (rho, ux, uy) = op.collide_node(&mut c, force);
+        let (rho, ux, uy) = CollisionOperator::macroscopic_node(&f, force);
         let (rho, ux, uy) = (rho.to_f64(), ux.to_f64(), uy.to_f64());
         let ff: [f64; Q] = std::array::from_fn(|i| f[i].to_f64());
-        let cc: [f64; Q] = std::array::from_fn(|i| c[i].to_f64());
+        let cc: [f64; Q] = std::array::from_fn(|i| fluid[i].to_f64());
         let feq = equilibrium::<f64>(rho, ux, uy);
         let sum: f64 = group.iter().map(|g| g.fraction).sum();
         let scale = if sum > 1.0 { 1.0 / sum } else { 1.0 };

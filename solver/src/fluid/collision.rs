@@ -342,6 +342,20 @@ impl<T: Real> CollisionOperator<T> {
         }
     }
 
+    /// The (ρ, u_x, u_y) that [`CollisionOperator::collide_node`] returns for `f`, without
+    /// colliding (lattice units, u shifted by F/(2ρ)): every operator starts from the same
+    /// moments, so the bits are the same (tested), and a pass over nodes the bulk kernel has
+    /// already collided need not collide them again.
+    #[inline]
+    pub fn macroscopic_node(f: &[T; Q], force: Option<(T, T)>) -> (T, T, T) {
+        let (rho, jx, jy) = lanes::moments_stored::<T, T, false>(f);
+        let ([ux, uy], _) = match force {
+            None => velocity_momentum::<T, T, false>(rho, jx, jy, T::ZERO, T::ZERO),
+            Some((fx, fy)) => velocity_momentum::<T, T, true>(rho, jx, jy, fx, fy),
+        };
+        (rho, ux, uy)
+    }
+
     /// One node's collision through the selected operator (for passes over a few nodes, such
     /// as the partially saturated cells; the bulk kernel is monomorphised instead).
     #[inline]
@@ -537,5 +551,35 @@ mod tests {
         op.collide_node(&mut f, None);
         assert!(max_diff(&f, &feq) < 1e-16);
         let _ = E;
+    }
+
+    #[test]
+    fn the_macroscopic_values_are_the_ones_every_collision_returns() {
+        let tau = 0.53;
+        fn check<T: Real>(op: CollisionOperator<T>, f: [T; Q]) {
+            for force in [None, Some((T::from_f64(2e-5), T::from_f64(-7e-5)))] {
+                let mut c = f;
+                let collided = op.collide_node(&mut c, force);
+                let bits = |v: (T, T, T)| [v.0, v.1, v.2].map(|x| x.to_f64().to_bits());
+                let name = op.name();
+                assert_eq!(bits(collided), bits(CollisionOperator::macroscopic_node(&f, force)), "{name} {force:?}");
+            }
+        }
+        for k in 0..50 {
+            let s = (k as f64 * 0.37).sin();
+            let mut f = equilibrium(1.0 + 0.05 * s, 0.08 * s, -0.05 * (k as f64).cos());
+            for (i, v) in f.iter_mut().enumerate() {
+                *v += 1e-3 * ((i * 7 + k) as f64).sin();
+            }
+            let g = f.map(|v| v as f32);
+            check(CollisionOperator::Bgk(Bgk::<f64>::new(tau)), f);
+            check(CollisionOperator::Trt(Trt::<f64>::new(tau, 3.0 / 16.0)), f);
+            check(CollisionOperator::Mrt(Mrt::<f64>::new(tau, 1.64, 1.54, 1.9)), f);
+            check(CollisionOperator::Kbc(super::super::kbc::Kbc::<f64>::new(tau)), f);
+            check(CollisionOperator::Bgk(Bgk::<f32>::new(tau)), g);
+            check(CollisionOperator::Trt(Trt::<f32>::new(tau, 3.0 / 16.0)), g);
+            check(CollisionOperator::Mrt(Mrt::<f32>::new(tau, 1.64, 1.54, 1.9)), g);
+            check(CollisionOperator::Kbc(super::super::kbc::Kbc::<f32>::new(tau)), g);
+        }
     }
 }
