@@ -28,10 +28,15 @@ pub struct Neighbours {
     pub near: Vec<(usize, usize, f64)>,
 }
 
-/// Sort-and-sweep contact search, remembering the sort order between calls.
+/// Sort-and-sweep contact search, remembering the sort order between calls. It sweeps along
+/// the axis over which the centres spread further: in a tall column of discs (the settling
+/// and drafting channels) the intervals along x all overlap and the sweep would test nearly
+/// every pair.
 #[derive(Debug, Clone, Default)]
 pub struct SweepAndPrune {
     order: Vec<usize>,
+    /// The axis of the last sweep (0: x, 1: y).
+    axis: usize,
     left: Vec<f64>,
     /// Periodic search: (disc, wrapped x of this copy, its left edge), sorted by left edge.
     images: Vec<(usize, f64, f64)>,
@@ -72,12 +77,20 @@ impl SweepAndPrune {
         if n <= 1 {
             return;
         }
-        let fresh = self.order.len() != n;
+        let spread = |k: usize| {
+            let (lo, hi) = discs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| (lo.min(d.position[k]), hi.max(d.position[k])));
+            hi - lo
+        };
+        let axis = usize::from(spread(1) > spread(0));
+        let fresh = self.order.len() != n || axis != self.axis;
+        self.axis = axis;
         if fresh {
             self.order = (0..n).collect();
         }
         self.left.clear();
-        self.left.extend(discs.iter().map(|d| d.position.x - d.radius()));
+        self.left.extend(discs.iter().map(|d| d.position[axis] - d.radius()));
         let left = &self.left;
         let order = &mut self.order;
         if fresh {
@@ -105,7 +118,7 @@ impl SweepAndPrune {
             if di.is_removed() {
                 continue;
             }
-            let right_i = di.position.x + di.radius();
+            let right_i = di.position[axis] + di.radius();
             for &j in &order[a + 1..] {
                 let dj = &discs[j];
                 let bound = left[j] - right_i;
