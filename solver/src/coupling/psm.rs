@@ -211,6 +211,7 @@ impl PartiallySaturatedCells {
         self.parts.resize(cells.len(), [0.0; 4]);
         let plane = layout.plane();
         assert!(dst.len() >= Q * plane && groups.iter().take(nodes).all(|&a| cells[a].node < plane));
+        let job = Runs { node, groups, cells, discs, src, dst: Planes { ptr: dst.as_mut_ptr(), plane }, layout, force };
         if nodes >= 2 * NODES_PER_TASK {
             // Blocks of runs with their cells' load parts (disjoint slices); each block writes
             // the populations of its own nodes.
@@ -222,28 +223,9 @@ impl PartiallySaturatedCells {
                 parts = rest;
                 blocks.push((g0, g1, p));
             }
-            let shared = Planes { ptr: dst.as_mut_ptr(), plane };
-            blocks.into_par_iter().for_each(|(g0, g1, p)| {
-                let base = groups[g0];
-                for k in g0..g1 {
-                    let (a, b) = (groups[k], groups[k + 1]);
-                    // SAFETY: the node is inside the Q planes of `dst` (asserted above), and
-                    // distinct runs of the map have distinct nodes, so no other block reads or
-                    // writes it.
-                    let fluid = unsafe { shared.read(cells[a].node) };
-                    let out = node.collide(&cells[a..b], discs, src, fluid, layout, force, &mut p[a - base..b - base]);
-                    unsafe { shared.write(cells[a].node, &out) };
-                }
-            });
+            blocks.into_par_iter().for_each(|(g0, g1, p)| job.run(g0..g1, p));
         } else {
-            for k in 0..nodes {
-                let (a, b) = (groups[k], groups[k + 1]);
-                let fluid = std::array::from_fn(|i| dst[layout.at(i, cells[a].node)]);
-                let out = node.collide(&cells[a..b], discs, src, fluid, layout, force, &mut self.parts[a..b]);
-                for (i, v) in out.iter().enumerate() {
-                    dst[layout.at(i, cells[a].node)] = T::from_f64(*v);
-                }
-            }
+            job.run(0..nodes, &mut self.parts);
         }
         // In the map's order: the same sums whatever the number of threads.
         for (g, part) in cells.iter().zip(&self.parts) {
@@ -293,6 +275,54 @@ impl<T: Real> Planes<T> {
     }
 }
 
+/// One overlay pass: the node collision and what it reads and writes.
+struct Runs<'a, T> {
+    node: NodeCollision,
+    groups: &'a [usize],
+    cells: &'a [CoveredCell],
+    discs: &'a [SolidDisc],
+    src: &'a [T],
+    dst: Planes<T>,
+    layout: &'a Layout,
+    force: Option<(T, T)>,
+}
+
+impl<T: Real> Runs<'_, T> {
+    /// Collides the nodes of runs `range` (whose cells' load parts are `parts`), through the
+    /// AVX2 build of the same code where the CPU has it: the scalar arithmetic is the same
+    /// (Rust never fuses a product and a sum), with three-operand instructions.
+    fn run(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has the features the function is compiled for.
+            return unsafe { self.run_avx2(range, parts) };
+        }
+        self.run_generic(range, parts)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn run_avx2(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        self.run_generic(range, parts)
+    }
+
+    #[inline(always)]
+    fn run_generic(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        let (groups, cells) = (self.groups, self.cells);
+        let base = groups[range.start];
+        for k in range {
+            let (a, b) = (groups[k], groups[k + 1]);
+            // SAFETY: `collide` asserted the node inside the Q planes of `dst`; distinct runs of
+            // the map have distinct nodes, and each run belongs to one block, so no other
+            // thread reads or writes this node meanwhile.
+            let fluid = unsafe { self.dst.read(cells[a].node) };
+            let p = &mut parts[a - base..b - base];
+            let out = self.node.collide(&cells[a..b], self.discs, self.src, fluid, self.layout, self.force, p);
+            unsafe { self.dst.write(cells[a].node, &out) };
+        }
+    }
+}
+
 /// What the overlay's collision of one node needs besides its cells.
 struct NodeCollision {
     tau: f64,
@@ -306,7 +336,7 @@ impl NodeCollision {
     /// `fluid`, the kernel's collision of the node, and each cell's (B, F_x, F_y, T) on its
     /// disc into `parts`.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     fn collide<T: Real>(
         &self,
         group: &[CoveredCell],
