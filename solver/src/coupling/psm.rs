@@ -445,3 +445,69 @@ impl FixedDiscs {
         &self.discs
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 build of the overlay gives the bits of the generic one.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_overlay_is_bitwise_the_generic_one() {
+        if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+            return;
+        }
+        let layout = Layout::new(40, 30);
+        let discs = [
+            SolidDisc { center: [14.3, 12.6], radius: 6.2, velocity: [0.01, -0.02], angular_velocity: 1e-3 },
+            SolidDisc { center: [22.1, 17.9], radius: 5.1, velocity: [-0.003, 0.004], angular_velocity: -2e-3 },
+        ];
+        let map = SolidMap::build(&discs, &layout, [false, false], None);
+        let src: Vec<f64> = (0..layout.len()).map(|k| 0.11 + 0.01 * (k as f64 * 0.618).sin()).collect();
+        let collided: Vec<f64> = (0..layout.len()).map(|k| 0.11 + 0.01 * (k as f64 * 0.377).cos()).collect();
+        let ops: [CollisionOperator<f64>; 2] =
+            [CollisionOperator::Bgk(crate::fluid::Bgk::new(0.53)), CollisionOperator::Kbc(crate::fluid::Kbc::new(0.7))];
+        for (op, force) in ops.iter().zip([None, Some((1e-5, -3e-5))]) {
+            for collision in [SolidCollision::Sc1, SolidCollision::Sc2, SolidCollision::Sc3] {
+                let params = PsmParams { solid_collision: collision, ..PsmParams::default() };
+                let node = || NodeCollision {
+                    tau: relaxation_time(op),
+                    params,
+                    offsets: std::array::from_fn(|i| -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize)),
+                };
+                let nodes = map.groups().len() - 1;
+                let run = |avx2: bool| {
+                    let mut dst = collided.clone();
+                    let mut parts = vec![[0.0; 4]; map.cells().len()];
+                    let dst_planes = Planes { ptr: dst.as_mut_ptr(), plane: layout.plane() };
+                    let job = Runs {
+                        node: node(),
+                        groups: map.groups(),
+                        cells: map.cells(),
+                        discs: &discs,
+                        src: &src,
+                        dst: dst_planes,
+                        layout: &layout,
+                        force,
+                    };
+                    if avx2 {
+                        // SAFETY: the features were detected above.
+                        unsafe { job.run_avx2(0..nodes, &mut parts) }
+                    } else {
+                        job.run_generic(0..nodes, &mut parts)
+                    }
+                    (dst, parts)
+                };
+                let ((a, pa), (b, pb)) = (run(false), run(true));
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert!(bits(&a) == bits(&b), "{} {collision:?}: populations differ", op.name());
+                assert!(
+                    bits(pa.as_flattened()) == bits(pb.as_flattened()),
+                    "{} {collision:?}: loads differ",
+                    op.name()
+                );
+                assert!(pa.iter().any(|p| p[0] > 0.0), "the map covers no cell");
+            }
+        }
+    }
+}
