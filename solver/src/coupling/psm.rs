@@ -308,6 +308,10 @@ impl<T: Real> Runs<'_, T> {
 
     #[inline(always)]
     fn run_generic(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        // A map that covers no node has no group bounds at all.
+        if range.is_empty() {
+            return;
+        }
         let (groups, cells) = (self.groups, self.cells);
         let base = groups[range.start];
         for k in range {
@@ -509,5 +513,20 @@ mod tests {
                 assert!(pa.iter().any(|p| p[0] > 0.0), "the map covers no cell");
             }
         }
+    }
+
+    /// With no disc on the lattice the overlay leaves the kernel's step as it is.
+    #[test]
+    fn a_map_that_covers_nothing_changes_nothing() {
+        use crate::fluid::{Bgk, Fluid, Sides};
+        let op = CollisionOperator::Bgk(Bgk::<f64>::new(0.6));
+        let mut plain = Fluid::<f64>::new(12, 12, op, &Sides::periodic(), None, None);
+        let mut overlaid = Fluid::<f64>::new(12, 12, op, &Sides::periodic(), None, None);
+        let mut psm = PartiallySaturatedCells::new(PsmParams::default(), [true, true]);
+        psm.update_map(&[], overlaid.layout());
+        plain.step().unwrap();
+        overlaid.step_with(|s, d, l, o| psm.collide(&[], s, d, l, o, None)).unwrap();
+        assert!(plain.populations() == overlaid.populations());
+        assert!(psm.loads().is_empty());
     }
 }
