@@ -4,8 +4,9 @@
 //!
 //!   f_i⁺ = f_i + (1 − B) Ω_i^f + B Ω_i^s,
 //!
-//! where Ω^f = c − f is the selected fluid operator's own collision (c = `collide_node(f)`, so
-//! BGK gives −(f − f^eq(ρ, u))/τ and TRT/MRT their moment relaxation) and B is
+//! where Ω^f = c − f is the selected fluid operator's own collision (c = `collide_node(f)`, the
+//! value the bulk kernel has already written at the node, so BGK gives −(f − f^eq(ρ, u))/τ and
+//! TRT/MRT their moment relaxation) and B is
 //! - [`Weighting::TauDependent`]: B = ε(τ − ½)/((1 − ε) + (τ − ½)), the paper's Eq. 8;
 //! - [`Weighting::Fraction`]: B = ε.
 //!
@@ -184,7 +185,9 @@ impl PartiallySaturatedCells {
 
     /// Re-collides the covered cells: pulls their populations from `src` (as the bulk kernel
     /// did), takes the fluid collision the kernel wrote at their nodes in `dst`, collides them
-    /// with the PSM rule and overwrites `dst`; accumulates the loads on
+    /// with the PSM rule and overwrites `dst`; `dst` must hold the bulk kernel's step from
+    /// `src` with the same `op` and `force` at every covered node (call it first among the
+    /// overlays that write them). Accumulates the loads on
     /// `discs` (which must be the discs the map was built for). `force` is the fluid's body
     /// force (lattice units), if any. Call it as the overlay of `Fluid::step_with`.
     pub fn collide<T: Real>(
@@ -250,7 +253,7 @@ struct Planes<T> {
 
 // SAFETY: blocks write disjoint nodes (see `collide`); the buffer outlives the parallel loop.
 unsafe impl<T: Send> Send for Planes<T> {}
-unsafe impl<T: Send> Sync for Planes<T> {}
+unsafe impl<T: Send + Sync> Sync for Planes<T> {}
 
 impl<T: Real> Planes<T> {
     /// The Q populations of `node`.
@@ -322,6 +325,7 @@ impl<T: Real> Runs<'_, T> {
             let fluid = unsafe { self.dst.read(cells[a].node) };
             let p = &mut parts[a - base..b - base];
             let out = self.node.collide(&cells[a..b], self.discs, self.src, fluid, self.layout, self.force, p);
+            // SAFETY: as the read above.
             unsafe { self.dst.write(cells[a].node, &out) };
         }
     }
@@ -459,6 +463,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     fn the_avx2_overlay_is_bitwise_the_generic_one() {
         if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+            eprintln!("skipped: this CPU has no AVX2 and FMA, so the overlay has no AVX2 build to compare");
             return;
         }
         let layout = Layout::new(40, 30);

@@ -36,9 +36,9 @@ pub struct LinkPlan<T> {
 
 impl<T: Real> LinkPlan<T> {
     /// Plans `links` (in the order [`apply_links`] would apply them). A maximal block of
-    /// consecutive `Copy` and `BounceBack` links is reordered (sorted by target) and merged into strided runs
-    /// only when no link of the block reads what another one writes, so the result is the same
-    /// as applying the links in order.
+    /// consecutive `Copy` and `BounceBack` links is reordered (sorted by target) and merged
+    /// into strided runs only when no link of the block reads what another one writes, so the
+    /// result is the same as applying the links in order.
     pub fn new(mut links: Vec<Link<T>>) -> Self {
         links.shrink_to_fit();
         let mut steps = Vec::new();
@@ -66,7 +66,10 @@ impl<T: Real> LinkPlan<T> {
             if copy {
                 match copy_runs(&links[start..k]) {
                     Some(runs) => steps.extend(runs),
-                    None => steps.push(Step::Rules { start, end: k }),
+                    // A periodic image that reads a solid node's bounce-back target (a solid on
+                    // a periodic edge) forbids reordering the block as a whole: merge its runs
+                    // of one kind (solid links first, then the ring) each on its own, in order.
+                    None => plan_by_kind(&links, start, k, &mut steps),
                 }
             } else {
                 steps.push(Step::Rules { start, end: k });
@@ -107,6 +110,23 @@ impl<T: Real> LinkPlan<T> {
                     apply_rules(f, layout, &self.links[start..end], inflow_scale, force, shift)
                 }
             }
+        }
+    }
+}
+
+/// `links[start..end]` (plain copies) as consecutive sub-blocks of one rule kind each, every
+/// sub-block merged into runs where it can be and applied link by link where not.
+fn plan_by_kind<T>(links: &[Link<T>], start: usize, end: usize, steps: &mut Vec<Step>) {
+    let bounce = |l: &Link<T>| matches!(l.rule, LinkRule::BounceBack { .. });
+    let mut k = start;
+    while k < end {
+        let first = k;
+        while k < end && bounce(&links[k]) == bounce(&links[first]) {
+            k += 1;
+        }
+        match copy_runs(&links[first..k]) {
+            Some(runs) => steps.extend(runs),
+            None => steps.push(Step::Rules { start: first, end: k }),
         }
     }
 }
@@ -196,6 +216,23 @@ mod tests {
         let runs = plan.steps.iter().filter(|s| matches!(s, Step::Copy { .. })).count();
         // 4 sides × 3 directions × (one run along the side + the wrapped ends) and the corners.
         assert!(runs < 100, "{runs} runs for {} links", plan.links().len());
+    }
+
+    #[test]
+    fn a_solid_node_on_a_periodic_edge_keeps_the_ring_merged() {
+        let layout = Layout::new(40, 30);
+        let mut solid = vec![false; 40 * 30];
+        solid[10 * 40] = true; // x = 0: its bounce-back targets are read by the x-periodic images
+        let sides = Sides::channel(SideCondition::Wall, SideCondition::Wall);
+        let links = build_links::<f64>(&layout, &sides, Some(&solid));
+        let plan = LinkPlan::new(links.clone());
+        let (mut a, mut b) = (filled(&layout), filled(&layout));
+        apply_links(&mut a, &layout, &links, 1.0, (0.0, 0.0));
+        plan.apply(&mut b, &layout, 1.0, (0.0, 0.0));
+        assert!(a == b, "plan and links differ");
+        let rules: usize =
+            plan.steps.iter().map(|s| if let Step::Rules { start, end } = s { end - start } else { 0 }).sum();
+        assert!(rules < 20, "{rules} of {} links applied one by one", links.len());
     }
 
     #[test]

@@ -1,8 +1,9 @@
-//! Contact search between discs: sort-and-sweep along x.
+//! Contact search between discs: sort-and-sweep along one axis (x, or y where the centres
+//! spread further along y; periodic domains sweep along x).
 //!
-//! The discs are kept sorted by their left edge x − r: the first call sorts in O(N log N),
-//! later calls insertion-sort the previous order, O(N) while the discs move little between
-//! steps. The sweep finds every overlapping pair *and* the exact
+//! The discs are kept sorted by their lower edge x − r (or y − r): the first call sorts in
+//! O(N log N), later calls insertion-sort the previous order, O(N) while the discs move little
+//! between steps. The sweep finds every overlapping pair *and* the exact
 //! minimum surface gap between any two discs: for a pair with left_i ≤ left_j the gap is at
 //! least left_j − right_i, so the inner loop stops once that bound exceeds the best gap found.
 //! A single disc (or none) skips the search entirely.
@@ -28,10 +29,10 @@ pub struct Neighbours {
     pub near: Vec<(usize, usize, f64)>,
 }
 
-/// Sort-and-sweep contact search, remembering the sort order between calls. It sweeps along
-/// the axis over which the centres spread further: in a tall column of discs (the settling
-/// and drafting channels) the intervals along x all overlap and the sweep would test nearly
-/// every pair.
+/// Sort-and-sweep contact search, remembering the sort order between calls. Without
+/// periodicity it sweeps along the axis over which the centres spread further: in a tall
+/// column of discs (the settling and drafting channels) the intervals along x all overlap and
+/// a sweep along x would test nearly every pair.
 #[derive(Debug, Clone, Default)]
 pub struct SweepAndPrune {
     order: Vec<usize>,
@@ -80,10 +81,14 @@ impl SweepAndPrune {
         let spread = |k: usize| {
             let (lo, hi) = discs
                 .iter()
+                .filter(|d| !d.is_removed())
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| (lo.min(d.position[k]), hi.max(d.position[k])));
             hi - lo
         };
-        let axis = usize::from(spread(1) > spread(0));
+        // The other axis only once it is clearly wider, so near-square layouts do not re-sort
+        // from scratch on every call.
+        let other = 1 - self.axis;
+        let axis = if spread(other) > 1.25 * spread(self.axis) { other } else { self.axis };
         let fresh = self.order.len() != n || axis != self.axis;
         self.axis = axis;
         if fresh {

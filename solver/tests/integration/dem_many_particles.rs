@@ -133,3 +133,41 @@ fn system_contacts_match_brute_force_pairs() {
     assert_eq!(pairs, reference.pairs);
     assert_eq!(stats.contacts, reference.pairs.len());
 }
+
+#[test]
+fn sweep_along_either_axis_finds_the_brute_force_contacts() {
+    // Tall and wide boxes, and a layout that turns from one into the other between calls, so
+    // the search changes its sweep axis with an order sorted along the other one.
+    let mut rng = Rng(4242);
+    let mut search = SweepAndPrune::new();
+    search.set_margin(0.01);
+    for trial in 0..24 {
+        let n = [10, 60, 200][trial % 3];
+        let (w, h) = if trial % 2 == 0 { (0.3, 3.0) } else { (3.0, 0.3) };
+        let mut discs: Vec<Disc> = (0..n)
+            .map(|_| {
+                let p = Vector::new(w * rng.uniform(), h * rng.uniform());
+                Disc::new(p, 0.02 + 0.05 * rng.uniform(), 1000.0).unwrap()
+            })
+            .collect();
+        for round in 0..3 {
+            let found = search.search(&discs);
+            let reference = brute_force(&discs);
+            assert_eq!(found.pairs, reference.pairs, "trial {trial} round {round}");
+            assert_eq!(found.min_gap, reference.min_gap, "trial {trial} round {round}");
+            let near: Vec<(usize, usize)> = found.near.iter().map(|p| (p.0, p.1)).collect();
+            let expected: Vec<(usize, usize)> = (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                .filter(|&(i, j)| {
+                    let g = solver::particles::neighbours::surface_gap(&discs[i], &discs[j]);
+                    (0.0..0.01).contains(&g)
+                })
+                .collect();
+            assert_eq!(near, expected, "trial {trial} round {round}: near pairs");
+            // Stretch the layout towards the other shape.
+            for d in &mut discs {
+                d.position = Vector::new(d.position.y * w / h * 4.0, d.position.x * h / w / 4.0);
+            }
+        }
+    }
+}

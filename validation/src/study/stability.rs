@@ -471,8 +471,8 @@ pub fn run(fidelity: Fidelity, progress: &(dyn Fn(&str) + Sync)) -> StabilityStu
         tests.push("cylinder");
     }
     // Independent runs go side by side, one per worker: these grids are too small for the
-    // kernel's row split to keep two cores busy (the quick study ran as fast on one thread as
-    // on two), and a run gives the same bits whichever thread runs it.
+    // kernel's row split to keep the cores busy, and a run gives the same bits whichever
+    // thread runs it.
     let us = &g.us;
     let rows: Vec<(&'static str, &'static str, f64)> = tests
         .iter()
@@ -489,7 +489,7 @@ pub fn run(fidelity: Fidelity, progress: &(dyn Fn(&str) + Sync)) -> StabilityStu
         })
         .collect();
     let mut maps: Vec<StabilityMap> = Vec::new();
-    for (&(test, op, u), row) in rows.iter().zip(outcomes.chunks(g.taus.len())) {
+    for (&(test, op, u), row) in rows.iter().zip(outcomes.chunks(g.taus.len().max(1))) {
         let stable = row.iter().filter(|c| c.stable()).count();
         progress(&format!("stability {test} {op} u={u}: {stable}/{} stable", row.len()));
         match maps.last_mut() {
