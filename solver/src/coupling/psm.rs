@@ -30,6 +30,7 @@
 
 pub use super::options::{SolidCollision, Weighting};
 pub use super::solid_map::{CoveredCell, SolidMap};
+use crate::fluid::stream_collide::Isa;
 use crate::fluid::{CollisionOperator, Layout};
 use crate::lattice::{equilibrium, E, OPP, Q};
 use crate::real::Real;
@@ -296,7 +297,7 @@ impl<T: Real> Runs<'_, T> {
     /// (Rust never fuses a product and a sum), with three-operand instructions.
     fn run(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
         #[cfg(target_arch = "x86_64")]
-        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+        if Isa::Avx2.available() {
             // SAFETY: the CPU has the features the function is compiled for.
             return unsafe { self.run_avx2(range, parts) };
         }
@@ -462,7 +463,7 @@ mod tests {
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn the_avx2_overlay_is_bitwise_the_generic_one() {
-        if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+        if !Isa::Avx2.available() {
             eprintln!("skipped: this CPU has no AVX2 and FMA, so the overlay has no AVX2 build to compare");
             return;
         }

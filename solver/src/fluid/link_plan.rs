@@ -56,23 +56,22 @@ impl<T: Real> LinkPlan<T> {
             }
         }
         let is_copy = |l: &Link<T>| matches!(l.rule, LinkRule::Copy { .. } | LinkRule::BounceBack { .. });
-        let mut k = 0;
-        while k < links.len() {
-            let start = k;
-            let copy = is_copy(&links[k]);
-            while k < links.len() && is_copy(&links[k]) == copy {
-                k += 1;
-            }
-            if copy {
-                match copy_runs(&links[start..k]) {
-                    Some(runs) => steps.extend(runs),
-                    // A periodic image that reads a solid node's bounce-back target (a solid on
-                    // a periodic edge) forbids reordering the block as a whole: merge its runs
-                    // of one kind (solid links first, then the ring) each on its own, in order.
-                    None => plan_by_kind(&links, start, k, &mut steps),
-                }
+        let bounce = |l: &Link<T>| matches!(l.rule, LinkRule::BounceBack { .. });
+        for block in same_kind(&links, 0..links.len(), is_copy) {
+            if !is_copy(&links[block.start]) {
+                steps.push(Step::Rules { start: block.start, end: block.end });
+            } else if let Some(runs) = copy_runs(&links[block.clone()]) {
+                steps.extend(runs);
             } else {
-                steps.push(Step::Rules { start, end: k });
+                // A periodic image that reads a solid node's bounce-back target (a solid on a
+                // periodic edge) forbids reordering the block as a whole: merge its runs of one
+                // kind (solid links first, then the ring) each on its own, in order.
+                for part in same_kind(&links, block, bounce) {
+                    match copy_runs(&links[part.clone()]) {
+                        Some(runs) => steps.extend(runs),
+                        None => steps.push(Step::Rules { start: part.start, end: part.end }),
+                    }
+                }
             }
         }
         steps.shrink_to_fit();
@@ -114,21 +113,22 @@ impl<T: Real> LinkPlan<T> {
     }
 }
 
-/// `links[start..end]` (plain copies) as consecutive sub-blocks of one rule kind each, every
-/// sub-block merged into runs where it can be and applied link by link where not.
-fn plan_by_kind<T>(links: &[Link<T>], start: usize, end: usize, steps: &mut Vec<Step>) {
-    let bounce = |l: &Link<T>| matches!(l.rule, LinkRule::BounceBack { .. });
-    let mut k = start;
-    while k < end {
+/// The maximal runs of `range` whose links have the same `kind`, in order.
+fn same_kind<T>(
+    links: &[Link<T>],
+    range: std::ops::Range<usize>,
+    kind: impl Fn(&Link<T>) -> bool,
+) -> Vec<std::ops::Range<usize>> {
+    let mut blocks = Vec::new();
+    let mut k = range.start;
+    while k < range.end {
         let first = k;
-        while k < end && bounce(&links[k]) == bounce(&links[first]) {
+        while k < range.end && kind(&links[k]) == kind(&links[first]) {
             k += 1;
         }
-        match copy_runs(&links[first..k]) {
-            Some(runs) => steps.extend(runs),
-            None => steps.push(Step::Rules { start: first, end: k }),
-        }
+        blocks.push(first..k);
     }
+    blocks
 }
 
 /// The block of plain copies as strided runs, or `None` when a link reads another's target.
