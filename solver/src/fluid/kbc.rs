@@ -30,6 +30,9 @@
 //! Written once over [`Lanes`] like BGK, TRT and MRT: the bulk kernel runs it on a vector
 //! register of nodes, with the entropic products weighted by opposite-pair products of the
 //! equilibrium instead of nine divisions.
+//! Every per-population step is written out with [`lanes::each_population`]: as loops over i,
+//! the AVX-512 instances vectorised them across i, with gathers and scatters of the nine
+//! registers through the stack, at a third of the AVX2 instance's speed.
 
 use super::collision::Collide;
 use super::lanes::{self, Lanes, Pack};
@@ -113,17 +116,14 @@ impl<T: Real> Kbc<T> {
         let feq = lanes::equilibrium_stored::<T, V, CENTRED>([rho, drho], [jx, jy], [ux, uy]);
         let s = if FORCED { lanes::guo_source::<T, V>(ux, uy, fx, fy) } else { [rho; Q] };
         let mut d = [rho; Q];
-        for i in 0..Q {
-            d[i] = if FORCED { f[i] - feq[i] + V::splat(h) * s[i] } else { f[i] - feq[i] };
-        }
+        lanes::each_population!(i => d[i] = if FORCED { f[i] - feq[i] + V::splat(h) * s[i] } else { f[i] - feq[i] });
         // Shear part: N/4 on ±x, −N/4 on ±y, ±Π_xy/4 on the diagonals (Karlin et al. 2014).
         let n4 = c(0.25) * ((d[1] + d[3]) - (d[2] + d[4]));
         let p4 = c(0.25) * ((d[5] + d[7]) - (d[6] + d[8]));
         let ds = [c(0.0), n4, -n4, n4, -n4, p4, -p4, p4, -p4];
+        // ds[0] = +0, so dh[0] = d[0] − 0 = d[0] bit for bit.
         let mut dh = d;
-        for i in 1..Q {
-            dh[i] = d[i] - ds[i];
-        }
+        lanes::each_population!(i => dh[i] = d[i] - ds[i]);
         // ⟨X|Y⟩ = Σ X_i Y_i / (w_i ρ g_i), f^eq_i = w_i ρ g_i. Only the ratio of two products
         // enters γ, so both are multiplied by ρ Π g_j: the weights become Π_{j≠i} g_j / w_i,
         // from the pair products g_i g_ī (one division for γ instead of nine).
@@ -142,11 +142,10 @@ impl<T: Real> Kbc<T> {
         let (qdga, qagd) = (qd * (g0 * c(9.0)), qa * (g0 * c(36.0)));
         let (m13, m24, m57, m68) = (q24 * qdga, q13 * qdga, q68 * qagd, q57 * qagd);
         let wt = [all * c(2.25), g3 * m13, g4 * m24, g1 * m13, g2 * m24, g7 * m57, g8 * m68, g5 * m57, g6 * m68];
-        let t: [V; Q] = std::array::from_fn(|i| wt[i] * dh[i]);
+        let mut t = wt;
+        lanes::each_population!(i => t[i] = wt[i] * dh[i]);
         let mut hh = t[0] * dh[0];
-        for i in 1..Q {
-            hh = hh + t[i] * dh[i];
-        }
+        lanes::each_population!(i => if i > 0 { hh = hh + t[i] * dh[i] });
         let sh = n4 * ((t[1] + t[3]) - (t[2] + t[4])) + p4 * ((t[5] + t[7]) - (t[6] + t[8]));
         // Π g_j = g_0 · all; ⟨Δh|Δh⟩ > floor · ρ  ⟺  hh > floor · ρ² Π g_j.
         let threshold = V::splat(self.floor) * (rho * rho) * (g0 * all);
@@ -163,14 +162,10 @@ impl<T: Real> Kbc<T> {
         let wh = V::splat(h * self.omega) * gamma;
         let (a, b) = ((w - wh) * n4, (w - wh) * p4);
         let shear = [c(0.0), a, -a, a, -a, b, -b, b, -b];
-        f[0] = f[0] - wh * d[0];
-        for i in 1..Q {
-            f[i] = f[i] - wh * d[i] - shear[i];
-        }
+        // shear[0] = +0: f[0] − ωh d[0] − 0 is f[0] − ωh d[0] bit for bit.
+        lanes::each_population!(i => f[i] = f[i] - wh * d[i] - shear[i]);
         if FORCED {
-            for i in 0..Q {
-                f[i] = f[i] + s[i];
-            }
+            lanes::each_population!(i => f[i] = f[i] + s[i]);
         }
         (rho, ux, uy, gamma)
     }
