@@ -35,7 +35,8 @@
 //! registers through the stack, at a third of the AVX2 instance's speed.
 
 use super::collision::Collide;
-use super::lanes::{self, Lanes, Pack};
+use super::even_odd::EquilibriumParts;
+use super::lanes::{self, each_pair, Lanes, Pack};
 use crate::lattice::Q;
 use crate::real::Real;
 
@@ -113,7 +114,16 @@ impl<T: Real> Kbc<T> {
         let inv = c(1.0) / rho;
         let (jx, jy) = if FORCED { (jx + V::splat(h * fx), jy + V::splat(h * fy)) } else { (jx, jy) };
         let (ux, uy) = (jx * inv, jy * inv);
-        let feq = lanes::equilibrium_stored::<T, V, CENTRED>([rho, drho], [jx, jy], [ux, uy]);
+        // The equilibrium from its even and odd parts, as BGK and TRT build it: formed per
+        // population, the rounding of the even part differs between i and ī and leaves a
+        // momentum bias in every step (in f32, +1.2 % velocity after 52 000 steps of a 256²
+        // Taylor–Green vortex, against BGK's 0.04 %).
+        let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], [jx, jy], [ux, uy], 1.0);
+        let mut feq = [eq.rest(); Q];
+        each_pair!((k, i, j) => {
+            let (even, odd) = eq.parts(k);
+            (feq[i], feq[j]) = (even + odd, even - odd);
+        });
         let s = if FORCED { lanes::guo_source::<T, V>(ux, uy, fx, fy) } else { [rho; Q] };
         let mut d = [rho; Q];
         lanes::each_population!(i => d[i] = if FORCED { f[i] - feq[i] + V::splat(h) * s[i] } else { f[i] - feq[i] });
@@ -193,5 +203,55 @@ impl<T: Real> Collide<T> for Kbc<T> {
     ) -> (Pack<T, N>, Pack<T, N>) {
         let (rho, ux, uy, _) = self.relax::<Pack<T, N>, FORCED, CENTRED>(f, fx, fy);
         (rho, ux * ux + uy * uy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::bgk::Bgk;
+    use crate::lattice::equilibrium;
+
+    /// A node off equilibrium with every kind of non-equilibrium moment.
+    fn sample() -> [f64; Q] {
+        let mut f = equilibrium(1.02, 0.04, -0.03);
+        let perturb = [0.001, -0.002, 0.0015, 0.0007, -0.0011, 0.0003, -0.0004, 0.0002, 0.0001];
+        for i in 0..Q {
+            f[i] += perturb[i];
+        }
+        f
+    }
+
+    /// With the stabiliser at γ = 2 (a floor no ⟨Δh|Δh⟩ exceeds), KBC is BGK bit for bit, in
+    /// both precisions, stored plain or zero-centred, node by node and in blocks: its
+    /// equilibrium is BGK's, built from the same even and odd parts.
+    fn reduces_to_bgk<T: Real>() {
+        let tau = 0.53;
+        let kbc = Kbc::<T> { floor: T::from_f64(f64::INFINITY), ..Kbc::new(tau) };
+        let bgk = Bgk::<T>::new(tau);
+        let f: [T; Q] = sample().map(T::from_f64);
+        let (mut a, mut b) = (f, f);
+        assert_eq!(kbc.collide::<false>(&mut a, T::ZERO, T::ZERO), bgk.collide::<false>(&mut b, T::ZERO, T::ZERO));
+        assert_eq!(a, b);
+        let w = crate::lattice::W.map(T::from_f64);
+        let centred: [T; Q] = std::array::from_fn(|i| f[i] - w[i]);
+        let (mut a, mut b) = (centred, centred);
+        kbc.collide_stored::<false, true>(&mut a, T::ZERO, T::ZERO);
+        bgk.collide_stored::<false, true>(&mut b, T::ZERO, T::ZERO);
+        assert_eq!(a, b);
+        let mut pa: [Pack<T, 4>; Q] = std::array::from_fn(|i| Pack([f[i]; 4]));
+        let mut pb = pa;
+        kbc.collide_block::<4, false, false>(&mut pa, T::ZERO, T::ZERO);
+        bgk.collide_block::<4, false, false>(&mut pb, T::ZERO, T::ZERO);
+        assert_eq!(pa, pb);
+        // And the stabiliser is active on this sample with the ordinary floor.
+        let g = Kbc::<T>::new(tau).stabiliser(&f, T::ZERO, T::ZERO, false);
+        assert!((g.to_f64() - 2.0).abs() > 1e-3, "γ = {}", g.to_f64());
+    }
+
+    #[test]
+    fn kbc_at_gamma_two_is_bgk() {
+        reduces_to_bgk::<f64>();
+        reduces_to_bgk::<f32>();
     }
 }
