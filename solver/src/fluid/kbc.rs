@@ -134,17 +134,22 @@ impl<T: Real> Kbc<T> {
         // ds[0] = +0, so dh[0] = d[0] − 0 = d[0] bit for bit.
         let mut dh = d;
         lanes::each_population!(i => dh[i] = d[i] - ds[i]);
-        // ⟨X|Y⟩ = Σ X_i Y_i / (w_i ρ g_i), f^eq_i = w_i ρ g_i. Only the ratio of two products
-        // enters γ, so both are multiplied by ρ Π g_j: the weights become Π_{j≠i} g_j / w_i,
-        // from the pair products g_i g_ī (one division for γ instead of nine).
-        let usq = c(1.5) * (ux * ux + uy * uy);
-        let g0 = c(1.0) - usq;
-        let pair = |eu: V| {
-            let (a, b) = (c(3.0) * eu, c(4.5) * eu * eu);
-            (c(1.0) + a + b - usq, c(1.0) - a + b - usq)
+        // ⟨X|Y⟩ = Σ X_i Y_i / (w_i g_i) with g_i = f^eq_i / w_i (the equilibrium above, stored
+        // zero-centred or not). Only the ratio of two products enters γ, so both are multiplied
+        // by Π g_j: the weights become Π_{j≠i} g_j / w_i, from the pair products g_i g_ī (one
+        // division for γ instead of nine).
+        let inv_w = |i: usize| {
+            c(if i == 0 {
+                2.25
+            } else if i < 5 {
+                9.0
+            } else {
+                36.0
+            })
         };
-        let ((g1, g3), (g2, g4)) = (pair(ux), pair(uy));
-        let ((g5, g7), (g6, g8)) = (pair(ux + uy), pair(uy - ux));
+        let mut g = feq;
+        lanes::each_population!(i => g[i] = if CENTRED { inv_w(i) * feq[i] + c(1.0) } else { inv_w(i) * feq[i] });
+        let [g0, g1, g2, g3, g4, g5, g6, g7, g8] = g;
         let (q13, q24, q57, q68) = (g1 * g3, g2 * g4, g5 * g7, g6 * g8);
         let (qa, qd) = (q13 * q24, q57 * q68);
         let all = qa * qd;
@@ -157,8 +162,8 @@ impl<T: Real> Kbc<T> {
         let mut hh = t[0] * dh[0];
         lanes::each_population!(i => if i > 0 { hh = hh + t[i] * dh[i] });
         let sh = n4 * ((t[1] + t[3]) - (t[2] + t[4])) + p4 * ((t[5] + t[7]) - (t[6] + t[8]));
-        // Π g_j = g_0 · all; ⟨Δh|Δh⟩ > floor · ρ  ⟺  hh > floor · ρ² Π g_j.
-        let threshold = V::splat(self.floor) * (rho * rho) * (g0 * all);
+        // Π g_j = g_0 · all; ⟨Δh|Δh⟩ > floor · ρ  ⟺  hh > floor · ρ Π g_j.
+        let threshold = V::splat(self.floor) * rho * (g0 * all);
         let denom = V::choose_gt(hh, threshold, hh, c(1.0));
         let two_tau = V::splat(self.two_tau);
         let entropic = two_tau - V::splat(T::from_f64(2.0) - self.two_tau) * (sh / denom);
