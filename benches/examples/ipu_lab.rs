@@ -1,6 +1,7 @@
 //! Lab: runs `steps` bare kernel steps of one path, for instruction counting under valgrind
 //! (difference two step counts). Not part of the product.
-//! usage: [LAB_THREADS=t] [LAB_CENTRED=1] [LAB_ISA=avx2|baseline] ipu_lab f32|f64 bgk|trt|mrt|kbc forced|free cached|nt N STEPS
+//! usage: [LAB_THREADS=t] [LAB_CENTRED=1] [LAB_ISA=avx512|avx2|baseline] \
+//!   ipu_lab f32|f64 bgk|trt|mrt|kbc forced|free cached|nt N STEPS
 #![allow(clippy::all)]
 use solver::fluid::stream_collide::{stream_collide_stored, Isa, KernelConfig, Stores};
 use solver::fluid::{Bgk, CollisionOperator, Kbc, Layout, Mrt, Trt};
@@ -24,9 +25,11 @@ fn run<T: Real, C: Into<CollisionOperator<T>>, const F: bool>(op: C, stores: Sto
     let mut cfg = KernelConfig::auto::<T>(&layout);
     cfg.stores = stores;
     cfg.isa = match std::env::var("LAB_ISA").as_deref() {
+        Ok("avx512") => Isa::Avx512,
         Ok("avx2") => Isa::Avx2,
         Ok("baseline") => Isa::Baseline,
-        _ => Isa::detect(),
+        Ok(other) => panic!("LAB_ISA={other}: avx512, avx2 or baseline"),
+        Err(_) => Isa::detect(),
     };
     let (fx, fy) = (T::from_f64(1e-6), T::from_f64(-1e-6));
     let centred = std::env::var("LAB_CENTRED").is_ok_and(|v| v == "1");

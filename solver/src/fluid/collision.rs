@@ -252,7 +252,7 @@ impl<T: Real> Mrt<T> {
         } else {
             (rho * (c3 * u2 - c2), rho * (one - c3 * u2))
         };
-        // Centred, q_eq = −ρu from the momentum itself (see `lanes::equilibrium_stored`).
+        // Centred, q_eq = −ρu from the momentum itself (see `even_odd::EquilibriumParts`).
         let (qx_eq, qy_eq) = if CENTRED { (-mx, -my) } else { (-rho * ux, -rho * uy) };
         let pxx_eq = rho * (ux * ux - uy * uy);
         let pxy_eq = rho * ux * uy;

@@ -1,5 +1,6 @@
 //! The equilibrium and the Guo source of one node by opposite pair (i, ī), as even and odd
-//! parts (X_i ± X_ī)/2, for the operators that relax populations pair by pair (BGK, TRT).
+//! parts (X_i ± X_ī)/2: BGK and TRT relax populations pair by pair from them, and KBC builds its
+//! equilibrium from them.
 //!
 //! The terms a pair shares are computed once (e_ī·u = −e_i·u), the weights are folded into
 //! per-node products, and the source's constant parts (e_i·F, the weights, its rate factor)
@@ -14,10 +15,12 @@ use super::lanes::{self, Lanes};
 use crate::lattice::W;
 use crate::real::Real;
 
-/// The equilibrium's parts in the stored form (see [`lanes::equilibrium_stored`]): uncentred,
+/// The equilibrium's parts in the stored form (zero-centred: f_i − w_i): uncentred,
 /// even (w_iρ)(1 − 1.5u² + 4.5(e_i·u)²) and odd (3w_iρ) e_i·u; centred, even w_iδρ +
 /// (w_iρ)(4.5(e_i·u)² − 1.5u²) and odd 3w_i e_i·(ρu). They round otherwise than
-/// [`crate::lattice::equilibrium`] (to a few ulps).
+/// [`crate::lattice::equilibrium`] (to a few ulps). Centred, no term of order 1 is added to the
+/// small ones, and the first-order term takes the momentum itself, not u: ρ = 1 + δρ rounded
+/// to f32 carries ε ≈ 6e-8 into every u, a bias the collision fed back step after step.
 pub(super) struct EquilibriumParts<T, V, const CENTRED: bool> {
     ux: V,
     uy: V,

@@ -34,7 +34,7 @@
 //! the AVX-512 instances vectorised them across i, with gathers and scatters of the nine
 //! registers through the stack, at a third of the AVX2 instance's speed.
 
-use super::collision::Collide;
+use super::collision::{density, velocity_momentum, Collide};
 use super::even_odd::EquilibriumParts;
 use super::lanes::{self, each_pair, Lanes, Pack};
 use crate::lattice::Q;
@@ -110,14 +110,11 @@ impl<T: Real> Kbc<T> {
         let c = |x: f64| V::splat(T::from_f64(x));
         let h = T::from_f64(0.5);
         let (m0, jx, jy) = lanes::moments_stored::<T, V, CENTRED>(f);
-        let (rho, drho) = if CENTRED { (c(1.0) + m0, m0) } else { (m0, m0) };
-        let inv = c(1.0) / rho;
-        let (jx, jy) = if FORCED { (jx + V::splat(h * fx), jy + V::splat(h * fy)) } else { (jx, jy) };
-        let (ux, uy) = (jx * inv, jy * inv);
+        let (rho, drho) = density::<T, V, CENTRED>(m0);
+        let ([ux, uy], [jx, jy]) = velocity_momentum::<T, V, FORCED>(rho, jx, jy, fx, fy);
         // The equilibrium from its even and odd parts, as BGK and TRT build it: formed per
-        // population, the rounding of the even part differs between i and ī and leaves a
-        // momentum bias in every step (in f32, +1.2 % velocity after 52 000 steps of a 256²
-        // Taylor–Green vortex, against BGK's 0.04 %).
+        // population, the even part rounds differently for i and ī and biases the momentum
+        // at every step (in f32, a 1 % velocity error over 5e4 steps).
         let eq = EquilibriumParts::<T, V, CENTRED>::new([rho, drho], [jx, jy], [ux, uy], 1.0);
         let mut feq = [eq.rest(); Q];
         each_pair!((k, i, j) => {
@@ -134,8 +131,8 @@ impl<T: Real> Kbc<T> {
         // ds[0] = +0, so dh[0] = d[0] − 0 = d[0] bit for bit.
         let mut dh = d;
         lanes::each_population!(i => dh[i] = d[i] - ds[i]);
-        // ⟨X|Y⟩ = Σ X_i Y_i / (w_i g_i) with g_i = f^eq_i / w_i (the equilibrium above, stored
-        // zero-centred or not). Only the ratio of two products enters γ, so both are multiplied
+        // ⟨X|Y⟩ = Σ X_i Y_i / (w_i g_i) with g_i = f^eq_i / w_i (from the equilibrium above,
+        // + 1 when it is stored zero-centred). Only the ratio of two products enters γ, so both are multiplied
         // by Π g_j: the weights become Π_{j≠i} g_j / w_i, from the pair products g_i g_ī (one
         // division for γ instead of nine).
         let inv_w = |i: usize| {
@@ -228,7 +225,7 @@ mod tests {
     }
 
     /// With the stabiliser at γ = 2 (a floor no ⟨Δh|Δh⟩ exceeds), KBC is BGK bit for bit, in
-    /// both precisions, stored plain or zero-centred, node by node and in blocks: its
+    /// both precisions, node by node (stored plain or zero-centred) and in blocks: its
     /// equilibrium is BGK's, built from the same even and odd parts.
     fn reduces_to_bgk<T: Real>() {
         let tau = 0.53;

@@ -3,12 +3,11 @@
 //! [`Lanes`] runs on one node (`T` itself) or on a vector register of nodes (`Pack<T, W>`),
 //! which LLVM compiles to one vector instruction per operation.
 //!
-//! The equilibrium and the Guo source here are the textbook formulas of [`crate::lattice`] and
-//! [`super::forcing`] evaluated with the same roundings (the tests check bitwise equality; the
-//! moments group their sums and agree to round-off), but without the products by the zero
-//! components of e_i and with the terms an opposite pair shares computed once: e_ī·u = −e_i·u
-//! exactly, so 3 e_i·u and 4.5 (e_i·u)² serve both (about 40 fewer vector operations per
-//! block).
+//! The moments and the Guo source here are the textbook formulas of [`crate::lattice`] and
+//! [`super::forcing`] with the same roundings (the tests check the source bitwise; the moments
+//! group their sums and agree to round-off), but without the products by the zero components
+//! of e_i and with the terms an opposite pair shares computed once. The equilibrium the
+//! operators relax to is built from even and odd parts in [`super::even_odd`].
 
 use crate::lattice::{Q, W};
 use crate::real::Real;
@@ -168,128 +167,8 @@ pub fn moments_stored<T, V: Lanes<T>, const CENTRED: bool>(f: &[V; Q]) -> (V, V,
     }
 }
 
-/// The second-order equilibrium, bitwise as [`crate::lattice::equilibrium`] for finite (ρ, u):
-/// f_i^eq = (w_i ρ)(((1 + 3 e_i·u) + 4.5 (e_i·u)²) − 1.5 u²).
-#[inline(always)]
-pub fn equilibrium<T: Real, V: Lanes<T>>(rho: V, ux: V, uy: V) -> [V; Q] {
-    equilibrium_stored::<T, V, false>([rho, rho], [ux, uy], [ux, uy])
-}
-
-/// The equilibrium in the stored form: as [`equilibrium`] when not `CENTRED`; when `CENTRED`
-/// (zero-centred storage, populations kept as f_i − w_i), f_i^eq − w_i =
-/// w_i δρ + 3 w_i e_i·(ρu) + (w_i ρ)(4.5 (e_i·u)² − 1.5 u²), from `rho` = [ρ, δρ = ρ − 1] and
-/// the momentum `j` = ρu: no term of order 1 is added to the small ones, and the first-order
-/// term does not go through 1/ρ (ρ = 1 + δρ rounded to f32 carries an error of ε ≈ 6e-8 into
-/// every u, which the collision fed back step after step: a bias that grew with the number of
-/// steps, 1.5e-4 relative after 13 000 steps of a 128² Taylor–Green vortex).
-#[inline(always)]
-pub fn equilibrium_stored<T: Real, V: Lanes<T>, const CENTRED: bool>(rho: [V; 2], j: [V; 2], u: [V; 2]) -> [V; Q] {
-    let eq = Equilibrium::<T, V, CENTRED>::new(rho, j, u);
-    let mut feq = [eq.rest(); Q];
-    each_pair!((k, i, j) => (feq[i], feq[j]) = eq.pair(k));
-    feq
-}
-
 /// The opposite pairs (i, ī), axes first.
 pub const PAIRS: [(usize, usize); 4] = [(1, 3), (2, 4), (5, 7), (6, 8)];
-
-/// The equilibrium's node-wide terms, from which [`Equilibrium::pair`] gives one opposite
-/// pair at a time, in the textbook's roundings (KBC and [`equilibrium_stored`] use it; BGK and
-/// TRT relax from `even_odd::EquilibriumParts`, which rounds otherwise).
-/// `CENTRED` gives the zero-centred form f_i^eq − w_i (see [`equilibrium_stored`]).
-#[derive(Clone, Copy)]
-pub struct Equilibrium<T, V, const CENTRED: bool = false> {
-    ux: V,
-    uy: V,
-    usq: V,
-    wr0: V,
-    wr1: V,
-    wr5: V,
-    /// w_i δρ and the momentum ρu (centred form only).
-    wd0: V,
-    wd1: V,
-    wd5: V,
-    jx: V,
-    jy: V,
-    _t: std::marker::PhantomData<T>,
-}
-
-impl<T: Real, V: Lanes<T>, const CENTRED: bool> Equilibrium<T, V, CENTRED> {
-    /// From [ρ, ρ − 1], the momentum ρu and u; ρ − 1 and ρu are read only when `CENTRED`.
-    #[inline(always)]
-    pub fn new([rho, drho]: [V; 2], [jx, jy]: [V; 2], [ux, uy]: [V; 2]) -> Self {
-        let c = |x: f64| V::splat(T::from_f64(x));
-        let usq = c(1.5) * (ux * ux + uy * uy);
-        let (wd0, wd1, wd5) = if CENTRED { (c(W[0]) * drho, c(W[1]) * drho, c(W[5]) * drho) } else { (rho, rho, rho) };
-        Self {
-            ux,
-            uy,
-            usq,
-            wr0: c(W[0]) * rho,
-            wr1: c(W[1]) * rho,
-            wr5: c(W[5]) * rho,
-            wd0,
-            wd1,
-            wd5,
-            jx,
-            jy,
-            _t: std::marker::PhantomData,
-        }
-    }
-
-    /// f_0^eq (1 + 3·0 + 4.5·0·0 is exactly 1).
-    #[inline(always)]
-    pub fn rest(&self) -> V {
-        if CENTRED {
-            self.wd0 - self.wr0 * self.usq
-        } else {
-            self.wr0 * (V::splat(T::ONE) - self.usq)
-        }
-    }
-
-    /// The even and odd parts (f_i^eq ± f_ī^eq)/2 of `PAIRS[k]`, in the centred form: w_i δρ +
-    /// (w_i ρ)(4.5 (e_i·u)² − 1.5 u²) and 3 w_i e_i·(ρu), from which the centred pair is
-    /// built: taking the parts from the two rounded populations instead loses the even part,
-    /// O(u²), in the round-off of the odd one, O(u) (in f32 that error grew with the steps).
-    #[inline(always)]
-    pub fn parts(&self, k: usize) -> (V, V) {
-        let c = |x: f64| V::splat(T::from_f64(x));
-        let (eu, wr, wd) = match k {
-            0 => (self.ux, self.wr1, self.wd1),
-            1 => (self.uy, self.wr1, self.wd1),
-            2 => (self.ux + self.uy, self.wr5, self.wd5),
-            _ => (self.uy - self.ux, self.wr5, self.wd5),
-        };
-        // 3 w_i = 1/3 on the axes, 1/12 on the diagonals: a product, not a vector division.
-        let (ej, w3) = match k {
-            0 => (self.jx, 1.0 / 3.0),
-            1 => (self.jy, 1.0 / 3.0),
-            2 => (self.jx + self.jy, 1.0 / 12.0),
-            _ => (self.jy - self.jx, 1.0 / 12.0),
-        };
-        (wd + wr * (c(4.5) * eu * eu - self.usq), c(w3) * ej)
-    }
-
-    /// (f_i^eq, f_ī^eq) of `PAIRS[k]`.
-    #[inline(always)]
-    pub fn pair(&self, k: usize) -> (V, V) {
-        if CENTRED {
-            let (even, odd) = self.parts(k);
-            return (even + odd, even - odd);
-        }
-        let c = |x: f64| V::splat(T::from_f64(x));
-        let one = V::splat(T::ONE);
-        let (eu, wr) = match k {
-            0 => (self.ux, self.wr1),
-            1 => (self.uy, self.wr1),
-            2 => (self.ux + self.uy, self.wr5),
-            _ => (self.uy - self.ux, self.wr5),
-        };
-        let a = c(3.0) * eu;
-        let b = c(4.5) * eu * eu;
-        (wr * (one + a + b - self.usq), wr * (one - a + b - self.usq))
-    }
-}
 
 /// The Guo source S_i = w_i [3 (e_i·F − u·F) + 9 (e_i·u)(e_i·F)], bitwise as
 /// [`super::forcing::guo_source`] for finite u.
@@ -301,8 +180,8 @@ pub fn guo_source<T: Real, V: Lanes<T>>(ux: V, uy: V, fx: T, fy: T) -> [V; Q] {
     s
 }
 
-/// The Guo source one opposite pair at a time (as [`Equilibrium`]); F is uniform, so e_i·F
-/// is computed once per step.
+/// The Guo source one opposite pair at a time; F is uniform, so e_i·F is computed once per
+/// step.
 #[derive(Clone, Copy)]
 pub struct GuoSource<T, V> {
     ux: V,
@@ -351,32 +230,21 @@ mod tests {
     use crate::fluid::forcing;
     use crate::lattice;
 
-    fn same<T: Real>(a: &[T; Q], b: &[T; Q]) -> bool {
-        a.iter().zip(b).all(|(x, y)| x.to_f64().to_bits() == y.to_f64().to_bits())
-    }
-
-    /// States from rest to near the sound speed, with every sign combination.
-    fn states() -> Vec<(f64, f64, f64)> {
+    /// Velocities from rest to near the sound speed, with every sign combination.
+    fn velocities() -> Vec<(f64, f64)> {
         let mut v = Vec::new();
         for k in 0..400 {
             let t = k as f64 * 0.7548776662;
-            let rho = 0.9 + 0.2 * (t * 1.3).sin().abs();
-            let ux = 0.3 * (t * 2.1).sin() * (t * 0.37).cos();
-            let uy = 0.3 * (t * 1.7).cos() * (t * 0.23).sin();
-            v.push((rho, ux, uy));
+            v.push((0.3 * (t * 2.1).sin() * (t * 0.37).cos(), 0.3 * (t * 1.7).cos() * (t * 0.23).sin()));
         }
-        v.extend([(1.0, 0.0, 0.0), (1.0, 0.1, 0.0), (1.0, 0.0, -0.1), (1.0, 0.05, 0.05), (1.0, -0.05, 0.05)]);
+        v.extend([(0.0, 0.0), (0.1, 0.0), (0.0, -0.1), (0.05, 0.05), (-0.05, 0.05)]);
         v
     }
 
     fn check<T: Real>() {
         let t = T::from_f64;
-        for (rho, ux, uy) in states() {
-            let (rho, ux, uy) = (t(rho), t(ux), t(uy));
-            assert!(
-                same(&equilibrium::<T, T>(rho, ux, uy), &lattice::equilibrium(rho, ux, uy)),
-                "{rho:?} {ux:?} {uy:?}"
-            );
+        for (ux, uy) in velocities() {
+            let (ux, uy) = (t(ux), t(uy));
             for (fx, fy) in [(1e-5, -2e-5), (3e-4, 0.0), (0.0, -1e-6), (0.0, 0.0)] {
                 let (fx, fy) = (t(fx), t(fy));
                 let a = guo_source::<T, T>(ux, uy, fx, fy);
@@ -388,7 +256,7 @@ mod tests {
     }
 
     #[test]
-    fn equilibrium_and_guo_source_round_exactly_as_the_textbook_formulas() {
+    fn the_guo_source_rounds_as_the_textbook_formula() {
         check::<f64>();
         check::<f32>();
     }
@@ -399,15 +267,15 @@ mod tests {
         let f: [[f64; 4]; Q] = std::array::from_fn(|i| std::array::from_fn(|k| 0.1 + 0.01 * (i * 4 + k) as f64));
         let packs: [Pack<f64, 4>; Q] = f.map(Pack);
         let (r, jx, jy) = moments::<f64, _>(&packs);
-        let feq = equilibrium::<f64, _>(r, jx / r, jy / r);
+        let s = guo_source::<f64, _>(jx / r, jy / r, 1e-4, -2e-4);
         for k in 0..4 {
             let g: [f64; Q] = std::array::from_fn(|i| f[i][k]);
             let (rk, jxk, jyk) = moments::<f64, f64>(&g);
             assert_eq!((r.0[k], jx.0[k], jy.0[k]), (rk, jxk, jyk));
             let (tr, tx, ty) = lattice::moments(&g);
             assert!((rk - tr).abs() < 1e-15 && (jxk - tx).abs() < 1e-15 && (jyk - ty).abs() < 1e-15);
-            let e = lattice::equilibrium(rk, jxk / rk, jyk / rk);
-            assert!((0..Q).all(|i| feq[i].0[k].to_bits() == e[i].to_bits()));
+            let e = guo_source::<f64, f64>(jxk / rk, jyk / rk, 1e-4, -2e-4);
+            assert!((0..Q).all(|i| s[i].0[k].to_bits() == e[i].to_bits()));
         }
     }
 }

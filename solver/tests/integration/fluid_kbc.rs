@@ -121,6 +121,45 @@ fn unbounded_gamma(f: &[f64; Q], tau: f64) -> f64 {
 }
 
 #[test]
+fn the_stabiliser_is_the_entropic_formula_on_a_state_far_from_equilibrium() {
+    // The operator weights its products by pair products of f^eq_i / w_i; the reference
+    // divides by f^eq_i. At ρ = 1.03 and at the same state scaled to ρ = 1.34 (γ is invariant
+    // under f → c f), at several τ where the formula stays inside [0, 4τ].
+    for scale in [1.0, 1.3] {
+        let f = strongly_perturbed().map(|x| scale * x);
+        for tau in [0.51, 0.6, 0.9] {
+            let reference = unbounded_gamma(&f, tau);
+            assert!((0.0..=4.0 * tau).contains(&reference), "τ = {tau}: reference γ = {reference}");
+            let g = Kbc::<f64>::new(tau).stabiliser(&f, 0.0, 0.0, false);
+            assert!(
+                (g - reference).abs() < 1e-10 * reference.abs(),
+                "ρ scale {scale}, τ = {tau}: γ = {g}, reference {reference}"
+            );
+        }
+    }
+}
+
+#[test]
+fn zero_centred_storage_collides_as_the_plain_populations_do() {
+    // The same state stored as f_i and as f_i − w_i: the collided populations agree to
+    // round-off of the O(1) weights (the two forms round differently), forced and free.
+    let kbc = Kbc::<f64>::new(0.52);
+    let f = strongly_perturbed();
+    for (fx, fy, forced) in [(0.0, 0.0, false), (2e-4, -1e-4, true)] {
+        let (mut plain, mut centred) = (f, std::array::from_fn(|i| f[i] - W[i]));
+        if forced {
+            kbc.collide_stored::<true, false>(&mut plain, fx, fy);
+            kbc.collide_stored::<true, true>(&mut centred, fx, fy);
+        } else {
+            kbc.collide_stored::<false, false>(&mut plain, fx, fy);
+            kbc.collide_stored::<false, true>(&mut centred, fx, fy);
+        }
+        let back: [f64; Q] = std::array::from_fn(|i| centred[i] + W[i]);
+        assert!(max_diff(&plain, &back) < 1e-15, "forced {forced}: {:e}", max_diff(&plain, &back));
+    }
+}
+
+#[test]
 fn the_stabiliser_stays_in_zero_to_two_over_beta_where_the_formula_leaves_it() {
     // Equilibrium plus a shear and a higher-order part (the fourth moment A: +a on f_0, −a/2 on
     // the axes, +a/4 on the diagonals, no mass, momentum or stress) 1e4 times smaller: the
