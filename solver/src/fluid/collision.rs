@@ -374,11 +374,12 @@ impl<T: Real> CollisionOperator<T> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::lattice::{equilibrium, moments, E};
 
-    fn sample() -> [f64; Q] {
+    /// A node off equilibrium with every kind of non-equilibrium moment.
+    pub(in crate::fluid) fn sample() -> [f64; Q] {
         let mut f = equilibrium(1.02, 0.04, -0.03);
         let perturb = [0.001, -0.002, 0.0015, 0.0007, -0.0011, 0.0003, -0.0004, 0.0002, 0.0001];
         for i in 0..Q {

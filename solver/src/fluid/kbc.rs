@@ -212,17 +212,7 @@ impl<T: Real> Collide<T> for Kbc<T> {
 mod tests {
     use super::*;
     use crate::fluid::bgk::Bgk;
-    use crate::lattice::equilibrium;
-
-    /// A node off equilibrium with every kind of non-equilibrium moment.
-    fn sample() -> [f64; Q] {
-        let mut f = equilibrium(1.02, 0.04, -0.03);
-        let perturb = [0.001, -0.002, 0.0015, 0.0007, -0.0011, 0.0003, -0.0004, 0.0002, 0.0001];
-        for i in 0..Q {
-            f[i] += perturb[i];
-        }
-        f
-    }
+    use crate::fluid::collision::tests::sample;
 
     /// With the stabiliser at γ = 2 (a floor no ⟨Δh|Δh⟩ exceeds), KBC is BGK bit for bit, in
     /// both precisions, node by node (stored plain or zero-centred) and in blocks: its
