@@ -40,6 +40,9 @@ use super::lanes::{self, each_pair, Lanes, Pack};
 use crate::lattice::Q;
 use crate::real::Real;
 
+/// 1/w_i, exact in binary.
+const INV_W: [f64; Q] = [2.25, 9.0, 9.0, 9.0, 9.0, 36.0, 36.0, 36.0, 36.0];
+
 /// Lane-wise selection, which [`Lanes`] does not have: the stabiliser's fallback and bounds.
 pub trait Choose<T>: Lanes<T> {
     /// `yes` in the lanes where `a > b`, `no` in the others (a NaN lane takes `no`).
@@ -132,28 +135,19 @@ impl<T: Real> Kbc<T> {
         let mut dh = d;
         lanes::each_population!(i => dh[i] = d[i] - ds[i]);
         // ⟨X|Y⟩ = Σ X_i Y_i / (w_i g_i) with g_i = f^eq_i / w_i (from the equilibrium above,
-        // + 1 when it is stored zero-centred). Only the ratio of two products enters γ, so both are multiplied
-        // by Π g_j: the weights become Π_{j≠i} g_j / w_i, from the pair products g_i g_ī (one
-        // division for γ instead of nine).
-        let inv_w = |i: usize| {
-            c(if i == 0 {
-                2.25
-            } else if i < 5 {
-                9.0
-            } else {
-                36.0
-            })
-        };
+        // + 1 when it is stored zero-centred). Only the ratio of two products enters γ, so both
+        // are multiplied by Π g_j: the weights become Π_{j≠i} g_j / w_i, from the pair products
+        // g_i g_ī (one division for γ instead of nine).
         let mut g = feq;
-        lanes::each_population!(i => g[i] = if CENTRED { inv_w(i) * feq[i] + c(1.0) } else { inv_w(i) * feq[i] });
+        lanes::each_population!(i => g[i] = if CENTRED { c(INV_W[i]) * feq[i] + c(1.0) } else { c(INV_W[i]) * feq[i] });
         let [g0, g1, g2, g3, g4, g5, g6, g7, g8] = g;
         let (q13, q24, q57, q68) = (g1 * g3, g2 * g4, g5 * g7, g6 * g8);
         let (qa, qd) = (q13 * q24, q57 * q68);
         let all = qa * qd;
-        // Π over the other pairs times g_0 / w_i (1/w_i = 9 on the axes, 36 on the diagonals).
-        let (qdga, qagd) = (qd * (g0 * c(9.0)), qa * (g0 * c(36.0)));
+        // Π over the other pairs times g_0 / w_i.
+        let (qdga, qagd) = (qd * (g0 * c(INV_W[1])), qa * (g0 * c(INV_W[5])));
         let (m13, m24, m57, m68) = (q24 * qdga, q13 * qdga, q68 * qagd, q57 * qagd);
-        let wt = [all * c(2.25), g3 * m13, g4 * m24, g1 * m13, g2 * m24, g7 * m57, g8 * m68, g5 * m57, g6 * m68];
+        let wt = [all * c(INV_W[0]), g3 * m13, g4 * m24, g1 * m13, g2 * m24, g7 * m57, g8 * m68, g5 * m57, g6 * m68];
         let mut t = wt;
         lanes::each_population!(i => t[i] = wt[i] * dh[i]);
         let mut hh = t[0] * dh[0];
