@@ -1,6 +1,6 @@
 //! Lab: runs `steps` bare kernel steps of one path, for instruction counting under valgrind
 //! (difference two step counts). Not part of the product.
-//! usage: [LAB_THREADS=t] [LAB_CENTRED=1] [LAB_ISA=avx512|avx2|baseline] \
+//! usage: [LAB_THREADS=t] [LAB_CENTRED=1] [LAB_PF=lines] [LAB_ISA=avx512|avx2|baseline] \
 //!   ipu_lab f32|f64 bgk|trt|mrt|kbc forced|free cached|nt N STEPS
 #![allow(clippy::all)]
 use solver::fluid::stream_collide::{stream_collide_stored, Isa, KernelConfig, Stores};
@@ -24,6 +24,9 @@ fn run<T: Real, C: Into<CollisionOperator<T>>, const F: bool>(op: C, stores: Sto
     let mut b = a.clone();
     let mut cfg = KernelConfig::auto::<T>(&layout);
     cfg.stores = stores;
+    if let Some(p) = std::env::var("LAB_PF").ok().and_then(|v| v.parse().ok()) {
+        cfg.prefetch_lines = p;
+    }
     cfg.isa = match std::env::var("LAB_ISA").as_deref() {
         Ok("avx512") => Isa::Avx512,
         Ok("avx2") => Isa::Avx2,

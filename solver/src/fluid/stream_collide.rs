@@ -21,6 +21,9 @@
 //!   destination lines are not read before being overwritten (no write-allocate traffic), which
 //!   takes a step from 216 to 144 bytes per node in f64. Blocks are gathered into whole cache
 //!   lines before they are streamed ([`BLOCK_BYTES`]).
+//! - Each block prefetches the source lines it will pull [`PREFETCH_LINES`] lines ahead: the
+//!   hardware prefetchers alone kept an operator with more arithmetic per node than BGK from
+//!   overlapping it with memory traffic.
 //! - Rows are split across rayon tasks of about 16 k nodes; nothing is allocated and no index
 //!   is bounds-checked inside a step.
 //! - Each band realigns its stack frame to 64 bytes (`Kernel::band_generic`): LLVM aligns
@@ -50,6 +53,12 @@ pub const fn lanes<T>() -> usize {
 /// stores: below it they are likely to stay in the last-level cache, where ordinary stores are
 /// faster (measured crossover on the development machine, see the performance report).
 pub const NON_TEMPORAL_MIN_BYTES: usize = 64 << 20;
+
+/// Source lines are prefetched this many cache lines ahead of the block that reads them: with
+/// the hardware prefetchers alone, TRT and KBC ran at about half of BGK's MLUPS on domains
+/// larger than the caches (the bench's prefetch table measures it); 4 to 8 lines did equally
+/// well, 1 too little.
+pub const PREFETCH_LINES: usize = 8;
 
 /// The instruction set a kernel instance is compiled for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -132,6 +141,9 @@ pub struct KernelConfig {
     pub stores: Stores,
     /// Rows per rayon task.
     pub rows_per_task: usize,
+    /// How far ahead of the block being computed its source lines are prefetched, in cache
+    /// lines of one population (0: none).
+    pub prefetch_lines: usize,
 }
 
 impl KernelConfig {
@@ -142,7 +154,7 @@ impl KernelConfig {
         let bytes = 2 * layout.len() * std::mem::size_of::<T>();
         let stores =
             if streams::<T>(isa) && bytes > NON_TEMPORAL_MIN_BYTES { Stores::NonTemporal } else { Stores::Cached };
-        Self { isa, stores, rows_per_task: (16_384 / layout.nx().max(1)).clamp(1, 64) }
+        Self { isa, stores, rows_per_task: (16_384 / layout.nx().max(1)).clamp(1, 64), prefetch_lines: PREFETCH_LINES }
     }
 }
 
@@ -199,6 +211,7 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
         dst: SharedPtr(dst.as_mut_ptr()),
         layout: *layout,
         offsets,
+        ahead: config.prefetch_lines * lanes::<T>(),
         fx,
         fy,
     };
@@ -225,6 +238,8 @@ struct Kernel<T> {
     layout: Layout,
     /// Buffer offset of population i pulled into node n: `n + offsets[i]`.
     offsets: [isize; Q],
+    /// Nodes ahead of a block whose source lines it prefetches (0: none).
+    ahead: usize,
     fx: T,
     fy: T,
 }
@@ -386,6 +401,9 @@ impl<T: Real> Kernel<T> {
             let mut line = LineBuffer([[T::ZERO; L]; Q]);
             let head = line.0.as_mut_ptr().cast::<T>();
             while n < lines_end {
+                if self.ahead > 0 {
+                    self.prefetch(n + self.ahead);
+                }
                 for r in 0..L / W - 1 {
                     // Into the line buffer: population i at head + i·L + r·W, (r + 1)·W ≤ L − W.
                     self.block::<C, FORCED, CENTRED, ISA, L, W>(
@@ -428,6 +446,9 @@ impl<T: Real> Kernel<T> {
         // Whole blocks first, so that only the last one is clamped (a clamp per block cost
         // six instructions).
         while n + W <= hi {
+            if self.ahead > 0 {
+                self.prefetch(n + self.ahead);
+            }
             self.block::<C, FORCED, CENTRED, ISA, L, W>(op, n, good, Sink::Store(self.dst.0.add(n), plane));
             n += W;
         }
@@ -489,6 +510,22 @@ impl<T: Real> Kernel<T> {
             ok &= self.node::<C, FORCED, CENTRED>(op, n);
         }
         ok
+    }
+
+    /// Asks for the source lines that node `n` pulls from to be brought into the cache.
+    #[inline(always)]
+    fn prefetch(&self, n: usize) {
+        let src = self.src.0 as *const T;
+        #[cfg(target_arch = "x86_64")]
+        each_population!(i => {
+            // Only an address: a prefetch never faults, and wrapping arithmetic is defined
+            // where the distance runs past the buffer's end.
+            let p = src.wrapping_offset(n as isize + self.offsets[i]);
+            // SAFETY: SSE is part of x86-64, and a prefetch reads nothing architecturally.
+            unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p as *const i8) }
+        });
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (src, n);
     }
 
     /// One node (row ends and alignment prologues); false when it is bad.

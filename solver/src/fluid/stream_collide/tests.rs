@@ -26,8 +26,8 @@ fn all_configs() -> Vec<KernelConfig> {
             continue;
         }
         for stores in [Stores::Cached, Stores::NonTemporal] {
-            for rows_per_task in [1, 3, 64] {
-                v.push(KernelConfig { isa, stores, rows_per_task });
+            for (rows_per_task, prefetch_lines) in [(1, 0), (3, 8), (64, 1)] {
+                v.push(KernelConfig { isa, stores, rows_per_task, prefetch_lines });
             }
         }
     }
