@@ -14,6 +14,9 @@
 //! sizes, precisions and thread counts, and set beside lbdem's BGK step against the same ceilings
 //! (see [`competitor`]).
 //!
+//! Each operator is also timed at the memory-bound size without the kernel's software
+//! prefetch, beside the default ([`prefetch`]).
+//!
 //! The coupled scenes (the paper's settling and DKT scenes) are timed against the bare kernel
 //! at their own size, and 100 discs in the DKT domain part by part ([`coupled`]); the
 //! instructions per update are counted under valgrind, and per cycle where `perf stat` reads
@@ -29,6 +32,7 @@ pub mod coupling_cost;
 pub mod discs;
 pub mod instructions;
 mod output;
+pub mod prefetch;
 pub mod probe;
 mod results;
 pub mod targets;
@@ -401,6 +405,8 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             overheads.push(overhead_group::<f64>(n, threads, pool, &s)?);
         }
     }
+    progress(&format!("f64 {}²: each operator with and without the software prefetch", s.memory_n), &started);
+    let prefetch = prefetch::measure(s.memory_n, &pools, s.rounds.min(9), s.target)?;
     let coupled = coupled::measure(&pools, s.rounds, 0.5 * s.target, &|m| progress(m, &started))?;
     progress(&format!("coupling cost of {} discs in the DKT domain, {all} thread(s)", coupled::COST_DISCS), &started);
     let part_cost = coupled::disc_cost(&all_pool, if quick { 20 } else { 100 })?;
@@ -486,6 +492,7 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
                 role: t.role.into(),
                 isa: config.isa.name().into(),
                 stores: config.stores.name().into(),
+                prefetch_lines: config.prefetch_lines,
             }
         })
         .collect::<Vec<Run>>();
@@ -512,6 +519,7 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
         runs,
         instructions,
         overheads,
+        prefetch,
         coupled,
         disc_cost: Some(part_cost),
         cycle_counter,

@@ -205,6 +205,7 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
             fmt(o.cpu_share, 2)
         ));
     }
+    s.push_str(&prefetch_section(r));
     s.push_str(&coupled_section(r));
     s.push_str("\n**Targets**:\n\n| target | value | criterion | result | note |\n|---|---:|---|---|---|\n");
     for t in &r.targets {
@@ -216,6 +217,28 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
             t.limit,
             if t.passed { "pass" } else { "**FAIL**" },
             t.note
+        ));
+    }
+    s
+}
+
+/// Each operator with and without the kernel's software prefetch.
+fn prefetch_section(r: &BenchReport) -> String {
+    let Some(first) = r.prefetch.first() else { return String::new() };
+    let mut s = format!(
+        "\n**Software prefetch** (bare kernel, f64, {}², median MLUPS, the two sampled in turn): the kernel \
+         asks for each block's nine source lines {} cache lines ahead; without it the hardware prefetchers \
+         alone feed the loads.\n\n| operator | threads | with prefetch | without | with / without |\n|---|---:|---:|---:|---:|\n",
+        first.n, first.prefetch_lines
+    );
+    for p in &r.prefetch {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            p.operator,
+            p.threads,
+            fmt(p.mlups_with, 1),
+            fmt(p.mlups_without, 1),
+            fmt(p.speedup, 2)
         ));
     }
     s

@@ -5,7 +5,7 @@
 use super::bandwidth::{StreamArrays, StreamOp};
 use super::BenchError;
 use rayon::ThreadPool;
-use solver::fluid::stream_collide::stream_collide;
+use solver::fluid::stream_collide::{stream_collide_with, KernelConfig};
 use solver::fluid::{Bgk, CollisionOperator, Fluid, Layout, Sides};
 use solver::lattice::{equilibrium, Q};
 use solver::scene::{Limits, Scene};
@@ -154,6 +154,7 @@ pub struct BareKernelProbe<'p, T: Real> {
     src: Vec<T>,
     dst: Vec<T>,
     op: CollisionOperator<T>,
+    config: KernelConfig,
     forced: bool,
     pool: &'p ThreadPool,
     steps: usize,
@@ -180,20 +181,22 @@ impl<'p, T: Real> BareKernelProbe<'p, T> {
             }
         }
         let dst = solver::fluid::pages::copied(&src);
-        Self { layout, src, dst, op: Bgk::new(tau).into(), forced, pool, steps: 0, target }
+        let config = KernelConfig::auto::<T>(&layout);
+        Self { layout, src, dst, op: Bgk::new(tau).into(), config, forced, pool, steps: 0, target }
+    }
+
+    /// The same with another operator and kernel choices.
+    pub fn with(self, op: CollisionOperator<T>, config: KernelConfig) -> Self {
+        Self { op, config, ..self }
     }
 
     fn run(&mut self, steps: usize) {
-        let (layout, op, forced) = (&self.layout, &self.op, self.forced);
+        let (layout, op, forced, config) = (&self.layout, &self.op, self.forced, self.config);
         let (src, dst) = (&mut self.src, &mut self.dst);
-        let (fx, fy) = (T::from_f64(BODY_FORCE[0]), T::from_f64(BODY_FORCE[1]));
+        let force = forced.then(|| [T::from_f64(BODY_FORCE[0]), T::from_f64(BODY_FORCE[1])]);
         self.pool.install(|| {
             for _ in 0..steps {
-                let bad = if forced {
-                    stream_collide(src, dst, layout, op, Some([fx, fy]))
-                } else {
-                    stream_collide(src, dst, layout, op, None)
-                };
+                let bad = stream_collide_with(src, dst, layout, op, force, config);
                 std::hint::black_box(bad);
                 std::mem::swap(src, dst);
             }

@@ -26,6 +26,8 @@ pub struct Run {
     /// Kernel instance and store kind `Fluid::step` chose.
     pub isa: String,
     pub stores: String,
+    /// Its software prefetch distance (cache lines of one population ahead).
+    pub prefetch_lines: usize,
 }
 
 /// The bandwidth a thread count's ceiling is computed from.
@@ -112,6 +114,8 @@ pub struct BenchReport {
     pub runs: Vec<Run>,
     pub instructions: Vec<InstructionCount>,
     pub overheads: Vec<Overhead>,
+    /// Each operator at the memory-bound size with and without the kernel's software prefetch.
+    pub prefetch: Vec<prefetch::PrefetchRow>,
     /// The coupled scenes against the bare kernel at their size, per pool.
     pub coupled: Vec<coupled::CoupledScene>,
     /// [`coupled::COST_DISCS`] discs in the DKT domain, part by part, on all threads.

@@ -261,6 +261,7 @@ pub mod fixture {
             role: String::new(),
             isa: "avx2".into(),
             stores: "cached".into(),
+            prefetch_lines: 8,
         }
     }
 
@@ -300,6 +301,7 @@ pub mod fixture {
             ceilings: vec![ceiling(1, bw1), ceiling(2, bw2)],
             runs,
             instructions: Vec::new(),
+            prefetch: Vec::new(),
             coupled: ["settling-paper", "dkt-paper"]
                 .iter()
                 .flat_map(|&scene| {

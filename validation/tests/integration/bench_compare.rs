@@ -48,6 +48,7 @@ fn lbdem_run(precision: &str, threads: usize, n: usize, mlups: f64, cpu_share: f
         role: "memory-bound".into(),
         isa: "avx2".into(),
         stores: "streaming".into(),
+        prefetch_lines: 8,
     }
 }
 
