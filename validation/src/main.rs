@@ -96,6 +96,24 @@ fn main() -> ExitCode {
         }
     };
     let outcome = match cli.command {
+        // The bench times its own pools, each entered from this thread.
+        command @ Command::Bench { .. } => dispatch(command),
+        command => on_pool_worker(move || dispatch(command)),
+    };
+    ExitCode::from(outcome.code())
+}
+
+/// Runs `command` on a worker of rayon's global pool. The solver forks and joins a few times
+/// per fluid step: from a thread outside the pool each join would put the caller to sleep on a
+/// lock and wake it again, which costs more than a small domain's whole step.
+fn on_pool_worker<R: Send>(command: impl FnOnce() -> R + Send) -> R {
+    // The stack the command had on the main thread. An error means the pool already exists.
+    let _ = rayon::ThreadPoolBuilder::new().stack_size(8 << 20).build_global();
+    rayon::scope(move |_| command())
+}
+
+fn dispatch(command: Command) -> Outcome {
+    match command {
         Command::List => commands::list(),
         Command::Validate { cases, quick, full, out, compare_to } => {
             let fidelity = if quick {
@@ -140,6 +158,5 @@ fn main() -> ExitCode {
                 &out.unwrap_or_else(|| commands::validate::default_output(fidelity)),
             )
         }
-    };
-    ExitCode::from(outcome.code())
+    }
 }

@@ -45,6 +45,7 @@ pub mod discs;
 pub mod moving_bounce_back;
 pub mod options;
 pub mod psm;
+mod psm_nodes;
 pub mod refill;
 pub mod solid_fraction;
 pub mod solid_map;

@@ -29,10 +29,10 @@
 //! not depend on the number of threads.
 
 pub use super::options::{SolidCollision, Weighting};
+use super::psm_nodes::{NodeCollision, Planes, Runs};
 pub use super::solid_map::{CoveredCell, SolidMap};
-use crate::fluid::stream_collide::Isa;
 use crate::fluid::{CollisionOperator, Layout};
-use crate::lattice::{equilibrium, E, OPP, Q};
+use crate::lattice::{E, Q};
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -112,18 +112,38 @@ pub struct PartiallySaturatedCells {
 
 /// Estimated heap bytes of the map and the overlay buffers for `cells` covered cells: the
 /// map's cells and the overlay's load parts (sized once), and each disc's own cell list and the node runs (grown by doubling: 1.5× on average);
-/// with several discs, the row counts (`rows` + 1) that order the map by node.
+/// where each disc's cells start (`discs` + 1); with several discs, the row counts (`rows` + 1)
+/// that order the map by node.
 pub fn map_bytes_estimate(cells: f64, discs: usize, rows: usize) -> f64 {
     use std::mem::size_of;
     let sized = size_of::<CoveredCell>() + size_of::<[f64; 4]>();
     let grown = size_of::<CoveredCell>() + size_of::<usize>();
     let counts = if discs > 1 { (rows + 1) * size_of::<usize>() } else { 0 };
-    cells * (sized as f64 + 1.5 * grown as f64) + counts as f64
+    let starts = (discs + 1) * size_of::<usize>();
+    cells * (sized as f64 + 1.5 * grown as f64) + (counts + starts) as f64
 }
 
 /// Nodes of the map per rayon task of the overlay (below two of them it stays on the calling
 /// thread).
 const NODES_PER_TASK: usize = 1024;
+
+/// Discs per rayon task of the load sums.
+const DISCS_PER_TASK: usize = 8;
+
+/// The load and Σ B of one disc's cell parts (B, F_x, F_y, T), added in order.
+fn sum_parts(parts: &[[f64; 4]]) -> (HydrodynamicLoad, f64) {
+    let (mut load, mut share) = (HydrodynamicLoad::default(), 0.0);
+    for &[b, fx, fy, torque] in parts {
+        if b == 0.0 {
+            continue;
+        }
+        share += b;
+        load.force[0] += fx;
+        load.force[1] += fy;
+        load.torque += torque;
+    }
+    (load, share)
+}
 
 impl PartiallySaturatedCells {
     /// An overlay with `params` on a domain periodic along `periodic` = [x, y].
@@ -231,169 +251,35 @@ impl PartiallySaturatedCells {
         } else {
             job.run(0..nodes, &mut self.parts);
         }
-        // In the map's order: the same sums whatever the number of threads.
-        for (g, part) in cells.iter().zip(&self.parts) {
-            let [b, fx, fy, torque] = *part;
-            if b == 0.0 {
-                continue;
+        // Each disc's parts summed in the map's order: the same sums whatever the number of
+        // threads.
+        match self.map.disc_starts() {
+            Some(starts) => {
+                let parts = &self.parts;
+                let sum = |(k, (load, share)): (usize, (&mut HydrodynamicLoad, &mut f64))| {
+                    (*load, *share) = sum_parts(&parts[starts[k]..starts[k + 1]]);
+                };
+                if discs.len() >= 2 * DISCS_PER_TASK {
+                    let per_disc = self.loads.par_iter_mut().zip(self.shares.par_iter_mut()).enumerate();
+                    per_disc.with_min_len(DISCS_PER_TASK).for_each(sum);
+                } else {
+                    self.loads.iter_mut().zip(self.shares.iter_mut()).enumerate().for_each(sum);
+                }
             }
-            self.shares[g.disc] += b;
-            let load = &mut self.loads[g.disc];
-            load.force[0] += fx;
-            load.force[1] += fy;
-            load.torque += torque;
-        }
-    }
-}
-
-/// The population buffer the overlay's blocks write into, each only at its own nodes.
-struct Planes<T> {
-    ptr: *mut T,
-    plane: usize,
-}
-
-// SAFETY: blocks write disjoint nodes (see `collide`); the buffer outlives the parallel loop.
-unsafe impl<T: Send> Send for Planes<T> {}
-unsafe impl<T: Send + Sync> Sync for Planes<T> {}
-
-impl<T: Real> Planes<T> {
-    /// The Q populations of `node`.
-    ///
-    /// # Safety
-    /// As [`Planes::write`].
-    #[inline]
-    unsafe fn read(&self, node: usize) -> [T; Q] {
-        std::array::from_fn(|i| *self.ptr.add(i * self.plane + node))
-    }
-
-    /// Writes the Q populations of `node`.
-    ///
-    /// # Safety
-    /// `node` < the plane length, the buffer holds Q planes, and no other thread accesses
-    /// this node meanwhile.
-    #[inline]
-    unsafe fn write(&self, node: usize, out: &[f64; Q]) {
-        for (i, v) in out.iter().enumerate() {
-            *self.ptr.add(i * self.plane + node) = T::from_f64(*v);
-        }
-    }
-}
-
-/// One overlay pass: the node collision and what it reads and writes.
-struct Runs<'a, T> {
-    node: NodeCollision,
-    groups: &'a [usize],
-    cells: &'a [CoveredCell],
-    discs: &'a [SolidDisc],
-    src: &'a [T],
-    dst: Planes<T>,
-    layout: &'a Layout,
-    force: Option<(T, T)>,
-}
-
-impl<T: Real> Runs<'_, T> {
-    /// Collides the nodes of runs `range` (whose cells' load parts are `parts`), through the
-    /// AVX2 build of the same code where the CPU has it: the scalar arithmetic is the same
-    /// (Rust never fuses a product and a sum), with three-operand instructions.
-    fn run(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
-        #[cfg(target_arch = "x86_64")]
-        if Isa::Avx2.available() {
-            // SAFETY: the CPU has the features the function is compiled for.
-            return unsafe { self.run_avx2(range, parts) };
-        }
-        self.run_generic(range, parts)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn run_avx2(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
-        self.run_generic(range, parts)
-    }
-
-    #[inline(always)]
-    fn run_generic(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
-        // A map that covers no node has no group bounds at all.
-        if range.is_empty() {
-            return;
-        }
-        let (groups, cells) = (self.groups, self.cells);
-        let base = groups[range.start];
-        for k in range {
-            let (a, b) = (groups[k], groups[k + 1]);
-            // SAFETY: `collide` asserted the node inside the Q planes of `dst`; distinct runs of
-            // the map have distinct nodes, and each run belongs to one block, so no other
-            // thread reads or writes this node meanwhile.
-            let fluid = unsafe { self.dst.read(cells[a].node) };
-            let p = &mut parts[a - base..b - base];
-            let out = self.node.collide(&cells[a..b], self.discs, self.src, fluid, self.layout, self.force, p);
-            // SAFETY: as the read above.
-            unsafe { self.dst.write(cells[a].node, &out) };
-        }
-    }
-}
-
-/// What the overlay's collision of one node needs besides its cells.
-struct NodeCollision {
-    tau: f64,
-    params: PsmParams,
-    /// Plane-index offset of the node each population streams from.
-    offsets: [isize; Q],
-}
-
-impl NodeCollision {
-    /// The new populations of the node of `group` (its cells, one per disc covering it) from
-    /// `fluid`, the kernel's collision of the node, and each cell's (B, F_x, F_y, T) on its
-    /// disc into `parts`.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn collide<T: Real>(
-        &self,
-        group: &[CoveredCell],
-        discs: &[SolidDisc],
-        src: &[T],
-        fluid: [T; Q],
-        layout: &Layout,
-        force: Option<(T, T)>,
-        parts: &mut [[f64; 4]],
-    ) -> [f64; Q] {
-        let node = group[0].node;
-        let mut f = [T::ZERO; Q];
-        for i in 0..Q {
-            f[i] = src[layout.at(i, (node as isize + self.offsets[i]) as usize)];
-        }
-        let (rho, ux, uy) = CollisionOperator::macroscopic_node(&f, force);
-        let (rho, ux, uy) = (rho.to_f64(), ux.to_f64(), uy.to_f64());
-        let ff: [f64; Q] = std::array::from_fn(|i| f[i].to_f64());
-        let cc: [f64; Q] = std::array::from_fn(|i| fluid[i].to_f64());
-        let feq = equilibrium::<f64>(rho, ux, uy);
-        let sum: f64 = group.iter().map(|g| g.fraction).sum();
-        let scale = if sum > 1.0 { 1.0 / sum } else { 1.0 };
-        let b_total = weighting(self.params.weighting, (sum * scale).min(1.0), self.tau);
-        let mut out = cc;
-        for (g, part) in group.iter().zip(parts.iter_mut()) {
-            let b = if sum > 0.0 { b_total * g.fraction / sum } else { 0.0 };
-            if b == 0.0 {
-                *part = [0.0; 4];
-                continue;
+            None => {
+                for (g, part) in cells.iter().zip(&self.parts) {
+                    let [b, fx, fy, torque] = *part;
+                    if b == 0.0 {
+                        continue;
+                    }
+                    self.shares[g.disc] += b;
+                    let load = &mut self.loads[g.disc];
+                    load.force[0] += fx;
+                    load.force[1] += fy;
+                    load.torque += torque;
+                }
             }
-            let d = &discs[g.disc];
-            let us = d.velocity_at_offset(g.offset);
-            let feq_s = equilibrium::<f64>(rho, us[0], us[1]);
-            let omega_s: [f64; Q] = match self.params.solid_collision {
-                SolidCollision::Sc1 => std::array::from_fn(|i| (ff[OPP[i]] - feq[OPP[i]]) - (ff[i] - feq_s[i])),
-                SolidCollision::Sc2 => std::array::from_fn(|i| feq_s[i] - ff[i] + (cc[i] - feq[i])),
-                SolidCollision::Sc3 => std::array::from_fn(|i| (ff[OPP[i]] - feq_s[OPP[i]]) - (ff[i] - feq_s[i])),
-            };
-            let (mut mx, mut my) = (0.0, 0.0);
-            for i in 0..Q {
-                out[i] += b * (omega_s[i] - (cc[i] - ff[i]));
-                mx += omega_s[i] * E[i][0] as f64;
-                my += omega_s[i] * E[i][1] as f64;
-            }
-            let (fx, fy) = (-b * mx, -b * my);
-            *part = [b, fx, fy, g.offset[0] * fy - g.offset[1] * fx];
         }
-        out
     }
 }
 
@@ -458,68 +344,6 @@ impl FixedDiscs {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The AVX2 build of the overlay gives the bits of the generic one.
-    #[test]
-    #[cfg(target_arch = "x86_64")]
-    fn the_avx2_overlay_is_bitwise_the_generic_one() {
-        if !Isa::Avx2.available() {
-            eprintln!("skipped: this CPU has no AVX2 and FMA, so the overlay has no AVX2 build to compare");
-            return;
-        }
-        let layout = Layout::new(40, 30);
-        let discs = [
-            SolidDisc { center: [14.3, 12.6], radius: 6.2, velocity: [0.01, -0.02], angular_velocity: 1e-3 },
-            SolidDisc { center: [22.1, 17.9], radius: 5.1, velocity: [-0.003, 0.004], angular_velocity: -2e-3 },
-        ];
-        let map = SolidMap::build(&discs, &layout, [false, false], None);
-        let src: Vec<f64> = (0..layout.len()).map(|k| 0.11 + 0.01 * (k as f64 * 0.618).sin()).collect();
-        let collided: Vec<f64> = (0..layout.len()).map(|k| 0.11 + 0.01 * (k as f64 * 0.377).cos()).collect();
-        let ops: [CollisionOperator<f64>; 2] =
-            [CollisionOperator::Bgk(crate::fluid::Bgk::new(0.53)), CollisionOperator::Kbc(crate::fluid::Kbc::new(0.7))];
-        for (op, force) in ops.iter().zip([None, Some((1e-5, -3e-5))]) {
-            for collision in [SolidCollision::Sc1, SolidCollision::Sc2, SolidCollision::Sc3] {
-                let params = PsmParams { solid_collision: collision, ..PsmParams::default() };
-                let node = || NodeCollision {
-                    tau: relaxation_time(op),
-                    params,
-                    offsets: std::array::from_fn(|i| -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize)),
-                };
-                let nodes = map.groups().len() - 1;
-                let run = |avx2: bool| {
-                    let mut dst = collided.clone();
-                    let mut parts = vec![[0.0; 4]; map.cells().len()];
-                    let dst_planes = Planes { ptr: dst.as_mut_ptr(), plane: layout.plane() };
-                    let job = Runs {
-                        node: node(),
-                        groups: map.groups(),
-                        cells: map.cells(),
-                        discs: &discs,
-                        src: &src,
-                        dst: dst_planes,
-                        layout: &layout,
-                        force,
-                    };
-                    if avx2 {
-                        // SAFETY: the features were detected above.
-                        unsafe { job.run_avx2(0..nodes, &mut parts) }
-                    } else {
-                        job.run_generic(0..nodes, &mut parts)
-                    }
-                    (dst, parts)
-                };
-                let ((a, pa), (b, pb)) = (run(false), run(true));
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert!(bits(&a) == bits(&b), "{} {collision:?}: populations differ", op.name());
-                assert!(
-                    bits(pa.as_flattened()) == bits(pb.as_flattened()),
-                    "{} {collision:?}: loads differ",
-                    op.name()
-                );
-                assert!(pa.iter().any(|p| p[0] > 0.0), "the map covers no cell");
-            }
-        }
-    }
 
     /// With no disc on the lattice the overlay leaves the kernel's step as it is.
     #[test]

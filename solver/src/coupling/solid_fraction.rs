@@ -52,6 +52,16 @@ pub fn disc_rectangle_area(center: [f64; 2], r: f64, min: [f64; 2], max: [f64; 2
     let pts = &mut pts[..n];
     pts.sort_by(|a, b| a.total_cmp(b));
     let mut area = 0.0;
+    // P at the last breakpoint it was computed for: the next segment starts there.
+    let mut last: Option<(f64, f64)> = None;
+    let mut p = |x: f64| match last {
+        Some((at, v)) if at.to_bits() == x.to_bits() => v,
+        _ => {
+            let v = primitive(x, r);
+            last = Some((x, v));
+            v
+        }
+    };
     for w in pts.windows(2) {
         let (a, b) = (w[0], w[1]);
         if b <= a {
@@ -66,7 +76,8 @@ pub fn disc_rectangle_area(center: [f64; 2], r: f64, min: [f64; 2], max: [f64; 2
         if upper <= lower {
             continue;
         }
-        let circle = primitive(b, r) - primitive(a, r);
+        let pa = p(a);
+        let circle = p(b) - pa;
         let top = if upper_is_circle { circle } else { y1 * (b - a) };
         let bottom = if lower_is_circle { -circle } else { y0 * (b - a) };
         area += top - bottom;

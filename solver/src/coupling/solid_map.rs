@@ -62,6 +62,9 @@ pub struct SolidMap {
     cells: Vec<CoveredCell>,
     /// Start of each run of cells of one node in `cells`, then `cells.len()`.
     groups: Vec<usize>,
+    /// In disc order (no two discs share a cell): where each disc's cells start in `cells`,
+    /// then `cells.len()`; empty when the map is ordered by node.
+    disc_starts: Vec<usize>,
     /// The discs' own lists, valid for `grid`.
     per_disc: Vec<DiscCells>,
     grid: Option<Grid>,
@@ -105,15 +108,21 @@ impl SolidMap {
         let refresh = |(k, entry): (usize, &mut DiscCells)| {
             let d = &discs[k];
             let key = [d.center[0].to_bits(), d.center[1].to_bits(), d.radius.to_bits()];
-            if entry.key != Some(key) {
+            let moved = entry.key != Some(key);
+            if moved {
                 entry.key = Some(key);
                 entry.bounds = disc_cells(k, d, layout, grid, excluded, &mut entry.cells);
             }
+            moved
         };
-        if discs.len() >= 2 * DISCS_PER_TASK {
-            self.per_disc.par_iter_mut().with_min_len(DISCS_PER_TASK).enumerate().for_each(refresh);
+        let moved = if discs.len() >= 2 * DISCS_PER_TASK {
+            self.per_disc.par_iter_mut().with_min_len(DISCS_PER_TASK).enumerate().map(refresh).filter(|&m| m).count()
         } else {
-            self.per_disc.iter_mut().enumerate().for_each(refresh);
+            self.per_disc.iter_mut().enumerate().map(refresh).filter(|&m| m).count()
+        };
+        // Resting discs (a settled bed): the map stands as it is.
+        if moved == 0 && !self.groups.is_empty() {
+            return;
         }
 
         self.boxes.clear();
@@ -126,10 +135,13 @@ impl SolidMap {
         let shared = wraps_onto_itself || boxes_may_share_cells(&mut self.boxes, n, periodic);
         let total: usize = self.per_disc.iter().map(|e| e.cells.len()).sum();
         self.cells.clear();
+        self.disc_starts.clear();
         if !shared {
             for e in &self.per_disc {
+                self.disc_starts.push(self.cells.len());
                 self.cells.extend_from_slice(&e.cells);
             }
+            self.disc_starts.push(self.cells.len());
         } else {
             self.sort_by_node(total, grid.ny);
         }
@@ -176,6 +188,12 @@ impl SolidMap {
         Self { cells, groups, ..Self::default() }
     }
 
+    /// Where each disc's cells start in [`cells`](Self::cells), then its length, when they
+    /// lie disc by disc (no two discs share a cell); `None` when the map is ordered by node.
+    pub fn disc_starts(&self) -> Option<&[usize]> {
+        (!self.disc_starts.is_empty()).then_some(&self.disc_starts[..])
+    }
+
     /// The covered cells.
     pub fn cells(&self) -> &[CoveredCell] {
         &self.cells
@@ -200,6 +218,7 @@ impl SolidMap {
             + self.per_disc.iter().map(|e| vec_bytes(&e.cells)).sum::<usize>()
             + vec_bytes(&self.boxes)
             + vec_bytes(&self.rows)
+            + vec_bytes(&self.disc_starts)
     }
 
     /// Σ ε over the cells of disc `k` (its area on the lattice).

@@ -111,7 +111,7 @@ pub(super) fn density<T: Real, V: Lanes<T>, const CENTRED: bool>(m0: V) -> (V, V
 
 /// u and the momentum ρu = Σf_i e_i (+ F/2 when forced) it is divided from.
 #[inline(always)]
-pub(super) fn velocity_momentum<T: Real, V: Lanes<T>, const FORCED: bool>(
+pub(crate) fn velocity_momentum<T: Real, V: Lanes<T>, const FORCED: bool>(
     rho: V,
     jx: V,
     jy: V,

@@ -29,7 +29,8 @@ pub struct PartCost {
 }
 
 /// Times `steps` fluid steps of an `nx × ny` channel bare and with `discs` discs of Table 3
-/// (on a grid, moving down at 0.17 m/s, not touching): the best of three blocks each.
+/// (on a grid, moving down at 0.17 m/s, not touching): the best of three blocks each, every
+/// block from the same start.
 pub fn coupling_cost(nx: usize, ny: usize, discs: usize, steps: usize) -> Result<PartCost, BenchError> {
     use solver::coupling::{PartiallySaturatedCells, PsmParams, SolidDisc};
     use solver::fluid::{Bgk, CollisionOperator, Fluid, SideCondition, Sides};
@@ -72,15 +73,21 @@ pub fn coupling_cost(nx: usize, ny: usize, discs: usize, steps: usize) -> Result
         }
         bare = bare.min(t0.elapsed().as_secs_f64() / steps as f64);
         let (mut m, mut o) = (0.0, 0.0);
+        // The discs move by u every step, as they would in a run: each map update recomputes
+        // every disc's cells.
+        let mut moving = solids.clone();
         for _ in 0..steps {
+            for d in &mut moving {
+                d.center[1] += u;
+            }
             let t0 = Instant::now();
-            psm.update_map(&solids, fluid.layout());
+            psm.update_map(&moving, fluid.layout());
             m += t0.elapsed().as_secs_f64();
             let mut inside = 0.0;
             fluid
                 .step_with(|src, dst, l, op| {
                     let t0 = Instant::now();
-                    psm.collide(&solids, src, dst, l, op, None);
+                    psm.collide(&moving, src, dst, l, op, None);
                     inside = t0.elapsed().as_secs_f64();
                 })
                 .map_err(|e| BenchError::Diverged(e.to_string()))?;

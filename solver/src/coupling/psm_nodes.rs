@@ -1,0 +1,463 @@
+//! The PSM collision of the covered nodes, the inner loop of [`super::psm`]'s overlay.
+//!
+//! A node covered by one disc whose row neighbours are covered by one disc too (the interior
+//! of every disc and most of its rim) is collided in a [`Pack`] of `W` consecutive nodes, lane
+//! by lane the same operations as the node-by-node rule, so both give the same bits; nodes
+//! shared by several discs, and the ends of rows, go one by one. Everything is in lattice units.
+
+use super::options::SolidCollision;
+use super::psm::{weighting, PsmParams, SolidDisc};
+use super::solid_map::CoveredCell;
+use crate::fluid::collision::velocity_momentum;
+use crate::fluid::lanes::{self, moments_stored, Lanes, Pack};
+#[cfg(target_arch = "x86_64")]
+use crate::fluid::stream_collide::Isa;
+use crate::fluid::Layout;
+use crate::lattice::{E, OPP, Q, W as WEIGHTS};
+use crate::real::Real;
+
+/// The equilibrium f_i^eq(ρ, u), with the operations of [`crate::lattice::equilibrium`].
+#[inline(always)]
+fn equilibrium<V: Lanes<f64>>(rho: V, ux: V, uy: V) -> [V; Q] {
+    let c = V::splat;
+    let usq = c(1.5) * (ux * ux + uy * uy);
+    let mut feq = [c(0.0); Q];
+    lanes::each_population!(i => {
+        let eu = c(E[i][0] as f64) * ux + c(E[i][1] as f64) * uy;
+        feq[i] = c(WEIGHTS[i]) * rho * (c(1.0) + c(3.0) * eu + c(4.5) * eu * eu - usq)
+    });
+    feq
+}
+
+/// Density and velocity of pulled populations, as the bulk kernel computes them.
+#[inline(always)]
+fn macroscopic<T: Real, V: Lanes<T>>(f: &[V; Q], force: Option<(T, T)>) -> (V, V, V) {
+    let (rho, jx, jy) = moments_stored::<T, V, false>(f);
+    let ([ux, uy], _) = match force {
+        None => velocity_momentum::<T, V, false>(rho, jx, jy, T::ZERO, T::ZERO),
+        Some((fx, fy)) => velocity_momentum::<T, V, true>(rho, jx, jy, fx, fy),
+    };
+    (rho, ux, uy)
+}
+
+/// The solid collision Ω^s from the pulled populations `ff`, the fluid equilibrium `feq`, the
+/// solid one `feq_s` and the kernel's collision `cc` (see [`super::psm`]).
+#[inline(always)]
+fn solid_collision<V: Lanes<f64>>(
+    kind: SolidCollision,
+    ff: &[V; Q],
+    feq: &[V; Q],
+    feq_s: &[V; Q],
+    cc: &[V; Q],
+) -> [V; Q] {
+    let mut o = *ff;
+    match kind {
+        SolidCollision::Sc1 => lanes::each_population!(i => o[i] = (ff[OPP[i]] - feq[OPP[i]]) - (ff[i] - feq_s[i])),
+        SolidCollision::Sc2 => lanes::each_population!(i => o[i] = feq_s[i] - ff[i] + (cc[i] - feq[i])),
+        SolidCollision::Sc3 => {
+            lanes::each_population!(i => o[i] = (ff[OPP[i]] - feq_s[OPP[i]]) - (ff[i] - feq_s[i]))
+        }
+    }
+    o
+}
+
+/// Adds one disc's share B (Ω^s − Ω^f) to `out` and returns Σ_i Ω_i^s e_i.
+#[inline(always)]
+fn add_share<V: Lanes<f64>>(out: &mut [V; Q], b: V, omega_s: &[V; Q], cc: &[V; Q], ff: &[V; Q]) -> (V, V) {
+    let (mut mx, mut my) = (V::splat(0.0), V::splat(0.0));
+    lanes::each_population!(i => {
+        out[i] = out[i] + b * (omega_s[i] - (cc[i] - ff[i]));
+        mx = mx + omega_s[i] * V::splat(E[i][0] as f64);
+        my = my + omega_s[i] * V::splat(E[i][1] as f64)
+    });
+    (mx, my)
+}
+
+#[inline(always)]
+fn widen<T: Real, const W: usize>(v: Pack<T, W>) -> Pack<f64, W> {
+    let mut w = [0.0; W];
+    for (w, x) in w.iter_mut().zip(v.0) {
+        *w = x.to_f64();
+    }
+    Pack(w)
+}
+
+/// The population buffer the overlay's blocks write into, each only at its own nodes.
+pub(super) struct Planes<T> {
+    pub(super) ptr: *mut T,
+    pub(super) plane: usize,
+}
+
+// SAFETY: blocks write disjoint nodes (see `PartiallySaturatedCells::collide`); the buffer
+// outlives the parallel loop.
+unsafe impl<T: Send> Send for Planes<T> {}
+unsafe impl<T: Send + Sync> Sync for Planes<T> {}
+
+impl<T: Real> Planes<T> {
+    /// Population `i` of the `W` nodes from `node` on.
+    ///
+    /// # Safety
+    /// As [`Planes::write`], for each of the `W` nodes.
+    #[inline(always)]
+    unsafe fn read<const W: usize>(&self, i: usize, node: usize) -> Pack<T, W> {
+        Pack(std::ptr::read_unaligned(self.ptr.add(i * self.plane + node) as *const [T; W]))
+    }
+
+    /// Writes population `i` of the `W` nodes from `node` on.
+    ///
+    /// # Safety
+    /// `node` < the plane length, the buffer holds Q planes, and no other thread accesses
+    /// this node meanwhile.
+    #[inline(always)]
+    unsafe fn write<const W: usize>(&self, i: usize, node: usize, v: Pack<f64, W>) {
+        for (k, x) in v.0.iter().enumerate() {
+            *self.ptr.add(i * self.plane + node + k) = T::from_f64(*x);
+        }
+    }
+}
+
+/// One overlay pass: the node collision and what it reads and writes.
+pub(super) struct Runs<'a, T> {
+    pub(super) node: NodeCollision,
+    pub(super) groups: &'a [usize],
+    pub(super) cells: &'a [CoveredCell],
+    pub(super) discs: &'a [SolidDisc],
+    pub(super) src: &'a [T],
+    pub(super) dst: Planes<T>,
+    pub(super) layout: &'a Layout,
+    pub(super) force: Option<(T, T)>,
+}
+
+impl<T: Real> Runs<'_, T> {
+    /// Collides the nodes of runs `range` (whose cells' load parts are `parts`), through the
+    /// widest build of the same code the CPU has: the arithmetic is the same (Rust never fuses
+    /// a product and a sum), in wider registers.
+    pub(super) fn run(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if Isa::Avx512.available() {
+                // SAFETY: the CPU has the features the function is compiled for.
+                return unsafe { self.run_avx512(range, parts) };
+            }
+            if Isa::Avx2.available() {
+                // SAFETY: as above.
+                return unsafe { self.run_avx2(range, parts) };
+            }
+        }
+        self.run_generic::<true>(range, parts)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn run_avx2(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        self.run_generic::<true>(range, parts)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub(super) unsafe fn run_avx512(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        self.run_generic::<true>(range, parts)
+    }
+
+    /// The pass, with packs of nodes where `PACKED` (node by node otherwise: the reference the
+    /// tests compare the packs with).
+    #[inline(always)]
+    pub(super) fn run_generic<const PACKED: bool>(&self, range: std::ops::Range<usize>, parts: &mut [[f64; 4]]) {
+        // A map that covers no node has no group bounds at all.
+        if range.is_empty() {
+            return;
+        }
+        let base = self.groups[range.start];
+        let mut k = range.start;
+        while k < range.end {
+            if PACKED && self.pack::<8>(k, range.end, base, parts) {
+                k += 8;
+            } else if PACKED && self.pack::<4>(k, range.end, base, parts) {
+                k += 4;
+            } else if PACKED && self.pack::<2>(k, range.end, base, parts) {
+                k += 2;
+            } else if PACKED && self.pack::<1>(k, range.end, base, parts) {
+                k += 1;
+            } else {
+                self.single(k, base, parts);
+                k += 1;
+            }
+        }
+    }
+
+    /// Collides the node of run `k` alone.
+    #[inline(always)]
+    fn single(&self, k: usize, base: usize, parts: &mut [[f64; 4]]) {
+        let (a, b) = (self.groups[k], self.groups[k + 1]);
+        let node = self.cells[a].node;
+        // SAFETY: `collide` asserted the node inside the Q planes of `dst`; distinct runs of the
+        // map have distinct nodes, and each run belongs to one block, so no other thread reads
+        // or writes this node meanwhile.
+        let fluid: [T; Q] = std::array::from_fn(|i| unsafe { self.dst.read::<1>(i, node) }.0[0]);
+        let p = &mut parts[a - base..b - base];
+        let out = self.node.collide(&self.cells[a..b], self.discs, self.src, fluid, self.layout, self.force, p);
+        for (i, v) in out.into_iter().enumerate() {
+            // SAFETY: as the read above.
+            unsafe { self.dst.write::<1>(i, node, Pack([v])) };
+        }
+    }
+
+    /// Collides runs `k .. k + W` as one pack if each has one cell and their nodes follow one
+    /// another, and every B is non-zero; false (nothing done) otherwise.
+    #[inline(always)]
+    fn pack<const W: usize>(&self, k: usize, end: usize, base: usize, parts: &mut [[f64; 4]]) -> bool {
+        if k + W > end || self.groups[k + W] - self.groups[k] != W {
+            return false;
+        }
+        let a = self.groups[k];
+        let cells: &[CoveredCell; W] = self.cells[a..a + W].try_into().expect("W cells");
+        let node = cells[0].node;
+        if (1..W).any(|j| cells[j].node != node + j) {
+            return false;
+        }
+        let mut b = [0.0; W];
+        for (b, g) in b.iter_mut().zip(cells) {
+            *b = self.node.share(std::slice::from_ref(g), 0);
+        }
+        if b.contains(&0.0) {
+            return false;
+        }
+        let mut fluid = [Pack([T::ZERO; W]); Q];
+        // SAFETY: each of the W nodes is the node of one of the runs k .. k + W: as in `single`.
+        lanes::each_population!(i => fluid[i] = unsafe { self.dst.read::<W>(i, node) });
+        let out = self.node.collide_pack(cells, Pack(b), self.discs, self.src, fluid, self.layout, self.force, {
+            &mut parts[a - base..a - base + W]
+        });
+        for (i, v) in out.into_iter().enumerate() {
+            // SAFETY: as the read above.
+            unsafe { self.dst.write::<W>(i, node, v) };
+        }
+        true
+    }
+}
+
+/// What the overlay's collision of one node needs besides its cells.
+pub(super) struct NodeCollision {
+    pub(super) tau: f64,
+    pub(super) params: PsmParams,
+    /// Plane-index offset of the node each population streams from.
+    pub(super) offsets: [isize; Q],
+}
+
+impl NodeCollision {
+    /// B of cell `k` of the node's `group` (one cell per disc covering it): B of the summed
+    /// fraction (scaled down to 1 if it exceeds it), shared in proportion to each ε_k.
+    #[inline(always)]
+    fn share(&self, group: &[CoveredCell], k: usize) -> f64 {
+        let sum: f64 = group.iter().map(|g| g.fraction).sum();
+        let scale = if sum > 1.0 { 1.0 / sum } else { 1.0 };
+        let b_total = weighting(self.params.weighting, (sum * scale).min(1.0), self.tau);
+        if sum > 0.0 {
+            b_total * group[k].fraction / sum
+        } else {
+            0.0
+        }
+    }
+
+    /// Population `i` pulled into the `W` nodes from `node` on.
+    #[inline(always)]
+    fn pull<T: Real, const W: usize>(&self, src: &[T], layout: &Layout, i: usize, node: usize) -> Pack<T, W> {
+        let from = layout.at(i, (node as isize + self.offsets[i]) as usize);
+        Pack(src[from..from + W].try_into().expect("W populations"))
+    }
+
+    /// The new populations of the node of `group` (its cells, one per disc covering it) from
+    /// `fluid`, the kernel's collision of the node, and each cell's (B, F_x, F_y, T) on its
+    /// disc into `parts`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn collide<T: Real>(
+        &self,
+        group: &[CoveredCell],
+        discs: &[SolidDisc],
+        src: &[T],
+        fluid: [T; Q],
+        layout: &Layout,
+        force: Option<(T, T)>,
+        parts: &mut [[f64; 4]],
+    ) -> [f64; Q] {
+        let node = group[0].node;
+        let f: [T; Q] = std::array::from_fn(|i| self.pull::<T, 1>(src, layout, i, node).0[0]);
+        let (rho, ux, uy) = macroscopic::<T, T>(&f, force);
+        let (rho, ux, uy) = (rho.to_f64(), ux.to_f64(), uy.to_f64());
+        let ff: [f64; Q] = std::array::from_fn(|i| f[i].to_f64());
+        let cc: [f64; Q] = std::array::from_fn(|i| fluid[i].to_f64());
+        let feq = equilibrium(rho, ux, uy);
+        let mut out = cc;
+        for (k, (g, part)) in group.iter().zip(parts.iter_mut()).enumerate() {
+            let b = self.share(group, k);
+            if b == 0.0 {
+                *part = [0.0; 4];
+                continue;
+            }
+            let us = discs[g.disc].velocity_at_offset(g.offset);
+            let feq_s = equilibrium(rho, us[0], us[1]);
+            let omega_s = solid_collision(self.params.solid_collision, &ff, &feq, &feq_s, &cc);
+            let (mx, my) = add_share(&mut out, b, &omega_s, &cc, &ff);
+            let (fx, fy) = (-b * mx, -b * my);
+            *part = [b, fx, fy, g.offset[0] * fy - g.offset[1] * fx];
+        }
+        out
+    }
+
+    /// [`collide`](Self::collide) of `W` consecutive nodes with one cell each, whose shares B
+    /// are `b`, lane by lane.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn collide_pack<T: Real, const W: usize>(
+        &self,
+        cells: &[CoveredCell; W],
+        b: Pack<f64, W>,
+        discs: &[SolidDisc],
+        src: &[T],
+        fluid: [Pack<T, W>; Q],
+        layout: &Layout,
+        force: Option<(T, T)>,
+        parts: &mut [[f64; 4]],
+    ) -> [Pack<f64, W>; Q] {
+        let node = cells[0].node;
+        let mut f = [Pack([T::ZERO; W]); Q];
+        lanes::each_population!(i => f[i] = self.pull::<T, W>(src, layout, i, node));
+        let (rho, ux, uy) = macroscopic::<T, Pack<T, W>>(&f, force);
+        let (rho, ux, uy) = (widen(rho), widen(ux), widen(uy));
+        let (mut ff, mut cc) = ([Pack([0.0; W]); Q], [Pack([0.0; W]); Q]);
+        lanes::each_population!(i => (ff[i], cc[i]) = (widen(f[i]), widen(fluid[i])));
+        let feq = equilibrium(rho, ux, uy);
+        let (mut usx, mut usy) = (Pack([0.0; W]), Pack([0.0; W]));
+        for (j, g) in cells.iter().enumerate() {
+            [usx.0[j], usy.0[j]] = discs[g.disc].velocity_at_offset(g.offset);
+        }
+        let feq_s = equilibrium(rho, usx, usy);
+        let omega_s = solid_collision(self.params.solid_collision, &ff, &feq, &feq_s, &cc);
+        let mut out = cc;
+        let (mx, my) = add_share(&mut out, b, &omega_s, &cc, &ff);
+        let (fx, fy) = (-b * mx, -b * my);
+        for (j, (g, part)) in cells.iter().zip(parts.iter_mut()).enumerate() {
+            *part = [b.0[j], fx.0[j], fy.0[j], g.offset[0] * fy.0[j] - g.offset[1] * fx.0[j]];
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coupling::psm::relaxation_time;
+    use crate::coupling::solid_map::SolidMap;
+    use crate::fluid::CollisionOperator;
+
+    #[derive(Clone, Copy, Debug)]
+    enum Path {
+        NodeByNode,
+        Packed,
+        #[cfg(target_arch = "x86_64")]
+        Avx2,
+        #[cfg(target_arch = "x86_64")]
+        Avx512,
+    }
+
+    /// The overlay of `discs` on a 40 × 30 lattice through `path`: the new populations and the
+    /// load parts.
+    fn overlay<T: Real>(
+        path: Path,
+        discs: &[SolidDisc],
+        op: &CollisionOperator<T>,
+        params: PsmParams,
+        force: Option<(T, T)>,
+    ) -> (Vec<T>, Vec<[f64; 4]>) {
+        let layout = Layout::new(40, 30);
+        let map = SolidMap::build(discs, &layout, [false, false], None);
+        let src: Vec<T> = (0..layout.len()).map(|k| T::from_f64(0.11 + 0.01 * (k as f64 * 0.618).sin())).collect();
+        let mut dst: Vec<T> = (0..layout.len()).map(|k| T::from_f64(0.11 + 0.01 * (k as f64 * 0.377).cos())).collect();
+        let mut parts = vec![[0.0; 4]; map.cells().len()];
+        let job = Runs {
+            node: NodeCollision {
+                tau: relaxation_time(op),
+                params,
+                offsets: std::array::from_fn(|i| -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize)),
+            },
+            groups: map.groups(),
+            cells: map.cells(),
+            discs,
+            src: &src,
+            dst: Planes { ptr: dst.as_mut_ptr(), plane: layout.plane() },
+            layout: &layout,
+            force,
+        };
+        let nodes = map.groups().len() - 1;
+        match path {
+            Path::NodeByNode => job.run_generic::<false>(0..nodes, &mut parts),
+            Path::Packed => job.run_generic::<true>(0..nodes, &mut parts),
+            // SAFETY: the caller detected the features.
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx2 => unsafe { job.run_avx2(0..nodes, &mut parts) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx512 => unsafe { job.run_avx512(0..nodes, &mut parts) },
+        }
+        assert!(parts.iter().any(|p| p[0] > 0.0), "the map covers no cell");
+        (dst, parts)
+    }
+
+    fn paths() -> Vec<Path> {
+        #[allow(unused_mut)]
+        let mut p = vec![Path::Packed];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if Isa::Avx2.available() {
+                p.push(Path::Avx2);
+            }
+            if Isa::Avx512.available() {
+                p.push(Path::Avx512);
+            }
+        }
+        p
+    }
+
+    /// Every pass (packs of nodes, each instruction-set build) gives the bits of the node-by-node
+    /// rule, with one disc per node (the map in disc order) and with two discs sharing nodes
+    /// (ordered by node), for each solid collision, with and without a body force, f64 and f32.
+    fn every_path_is_bitwise_node_by_node<T: Real>() {
+        let apart = [
+            SolidDisc { center: [10.3, 12.6], radius: 6.2, velocity: [0.01, -0.02], angular_velocity: 1e-3 },
+            SolidDisc { center: [29.1, 17.9], radius: 5.1, velocity: [-0.003, 0.004], angular_velocity: -2e-3 },
+        ];
+        let mut sharing = apart;
+        sharing[0].center[0] = 14.3;
+        sharing[1].center[0] = 22.1;
+        let ops: [CollisionOperator<T>; 2] =
+            [CollisionOperator::Bgk(crate::fluid::Bgk::new(0.53)), CollisionOperator::Kbc(crate::fluid::Kbc::new(0.7))];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for discs in [&apart, &sharing] {
+            for (op, force) in ops.iter().zip([None, Some((T::from_f64(1e-5), T::from_f64(-3e-5)))]) {
+                for collision in [SolidCollision::Sc1, SolidCollision::Sc2, SolidCollision::Sc3] {
+                    let params = PsmParams { solid_collision: collision, ..PsmParams::default() };
+                    let (a, pa) = overlay(Path::NodeByNode, discs, op, params, force);
+                    let a: Vec<f64> = a.iter().map(|x| x.to_f64()).collect();
+                    for path in paths() {
+                        let (b, pb) = overlay(path, discs, op, params, force);
+                        let b: Vec<f64> = b.iter().map(|x| x.to_f64()).collect();
+                        let what = format!("{} {collision:?} {path:?}", op.name());
+                        assert!(bits(&a) == bits(&b), "{what}: populations differ");
+                        assert!(bits(pa.as_flattened()) == bits(pb.as_flattened()), "{what}: loads differ");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_path_is_bitwise_node_by_node_f64() {
+        every_path_is_bitwise_node_by_node::<f64>();
+    }
+
+    #[test]
+    fn every_path_is_bitwise_node_by_node_f32() {
+        every_path_is_bitwise_node_by_node::<f32>();
+    }
+}
