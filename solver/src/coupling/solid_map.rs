@@ -304,3 +304,40 @@ fn boxes_may_share_cells(boxes: &mut [[i64; 4]], n: [i64; 2], periodic: [bool; 2
     }
     false
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn disc(x: f64, y: f64, r: f64) -> SolidDisc {
+        SolidDisc::at_rest([x, y], r)
+    }
+
+    /// An update with no disc moved keeps the map; one that moves a disc gives the map built
+    /// from scratch; apart, the discs' cells lie disc by disc at `disc_starts`.
+    #[test]
+    fn updates_match_maps_built_from_scratch() {
+        let layout = Layout::new(48, 40);
+        let mut discs = vec![disc(10.3, 12.6, 5.2), disc(30.1, 20.4, 6.1), disc(20.7, 33.2, 3.3)];
+        let mut map = SolidMap::build(&discs, &layout, [false, false], None);
+        let before = map.cells().to_vec();
+        map.update(&discs, &layout, [false, false], None);
+        assert_eq!(map.cells(), &before[..], "resting discs changed the map");
+        discs[1].center = [30.6, 19.9];
+        map.update(&discs, &layout, [false, false], None);
+        let fresh = SolidMap::build(&discs, &layout, [false, false], None);
+        assert_eq!(map.cells(), fresh.cells());
+        assert_eq!(map.groups(), fresh.groups());
+        let starts = map.disc_starts().expect("apart, the map lies disc by disc");
+        assert_eq!(starts.len(), discs.len() + 1);
+        for k in 0..discs.len() {
+            let cells = &map.cells()[starts[k]..starts[k + 1]];
+            assert!(!cells.is_empty() && cells.iter().all(|c| c.disc == k), "disc {k}'s range");
+        }
+        // Overlapping boxes: ordered by node, no disc ranges.
+        discs[2].center = [27.0, 26.0];
+        map.update(&discs, &layout, [false, false], None);
+        assert!(map.disc_starts().is_none());
+        assert_eq!(map.cells(), SolidMap::build(&discs, &layout, [false, false], None).cells());
+    }
+}
