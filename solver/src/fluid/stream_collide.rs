@@ -446,7 +446,9 @@ impl<T: Real> Kernel<T> {
         // Whole blocks first, so that only the last one is clamped (a clamp per block cost
         // six instructions).
         while n + W <= hi {
-            if self.ahead > 0 {
+            // Once per cache line of nodes, as in the row loop (a block narrower than a line
+            // would ask for each line twice or more).
+            if self.ahead > 0 && (n - lo).is_multiple_of(L) {
                 self.prefetch(n + self.ahead);
             }
             self.block::<C, FORCED, CENTRED, ISA, L, W>(op, n, good, Sink::Store(self.dst.0.add(n), plane));

@@ -36,35 +36,28 @@ pub fn measure(
 ) -> Result<Vec<PrefetchRow>, BenchError> {
     let auto = KernelConfig::auto::<f64>(&Layout::new(n, n));
     let without = KernelConfig { prefetch_lines: 0, ..auto };
-    let mut probes = Vec::new();
-    let mut labels = Vec::new();
+    let mut rows = Vec::new();
+    // One pair of probes at a time: two pairs of n² f64 buffers, not one per configuration.
     for op in OPERATORS {
         for &(threads, pool) in pools {
-            for config in [auto, without] {
-                let p = BareKernelProbe::<f64>::new(n, 0.8, false, pool, target);
-                probes.push(p.with(instructions::operator::<f64>(op), config));
-            }
-            labels.push((op, threads));
-        }
-    }
-    let mut dyn_probes: Vec<&mut dyn Probe> = probes.iter_mut().map(|p| p as &mut dyn Probe).collect();
-    let samples = round_robin(&mut dyn_probes, 1, rounds)?;
-    Ok(labels
-        .iter()
-        .zip(samples.chunks(2))
-        .map(|(&(op, threads), pair)| {
-            let (with, none) = (median(&pair[0].values), median(&pair[1].values));
-            PrefetchRow {
+            let probe = |config| {
+                BareKernelProbe::<f64>::new(n, 0.8, false, pool, target).with(instructions::operator::<f64>(op), config)
+            };
+            let (mut with, mut none) = (probe(auto), probe(without));
+            let pair = round_robin(&mut [&mut with as &mut dyn Probe, &mut none], 1, rounds)?;
+            let (m_with, m_none) = (median(&pair[0].values), median(&pair[1].values));
+            rows.push(PrefetchRow {
                 operator: op.into(),
                 precision: "f64".into(),
                 threads,
                 n,
                 prefetch_lines: PREFETCH_LINES,
-                mlups_with: with,
-                mlups_without: none,
-                speedup: with / none,
+                mlups_with: m_with,
+                mlups_without: m_none,
+                speedup: m_with / m_none,
                 samples: pair[0].values.len(),
-            }
-        })
-        .collect())
+            });
+        }
+    }
+    Ok(rows)
 }

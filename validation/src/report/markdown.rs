@@ -224,6 +224,25 @@ fn provenance_line(r: &CaseResult) -> String {
     }
 }
 
+/// The index of `s` in `list`, pushed first if absent.
+fn position_or_push<'s>(list: &mut Vec<&'s str>, s: &'s str) -> usize {
+    match list.iter().position(|x| *x == s) {
+        Some(i) => i,
+        None => {
+            list.push(s);
+            list.len() - 1
+        }
+    }
+}
+
+/// The label of the `i`-th reason for a tolerance: a, b, …, z, then r27, r28, …
+fn reason_label(i: usize) -> String {
+    match u8::try_from(i).ok().filter(|&i| i < 26) {
+        Some(i) => char::from(b'a' + i).to_string(),
+        None => format!("r{}", i + 1),
+    }
+}
+
 fn push_case(out: &mut String, dir: &Path, r: &CaseResult, section: Option<&str>) {
     out.push_str(&format!("## {}\n\n", r.case));
     out.push_str(&format!(
@@ -245,20 +264,22 @@ fn push_case(out: &mut String, dir: &Path, r: &CaseResult, section: Option<&str>
     } else if r.checks.is_empty() {
         out.push_str("No checks (a case without checks does not pass).\n\n");
     } else {
-        // Sources repeat across a case's checks: each is printed once, below the table.
-        let mut sources: Vec<&str> = Vec::new();
+        // Sources repeat across a case's checks: each citation is printed once below the table,
+        // and each reason for a tolerance (what follows the citation's first "; ") once after them.
+        let (mut citations, mut reasons): (Vec<&str>, Vec<&str>) = (Vec::new(), Vec::new());
         out.push_str("| Check | Value | Reference | Criterion | Result | Source |\n");
         out.push_str("|---|---:|---:|---|---|---|\n");
         for c in &r.checks {
-            let n = match sources.iter().position(|s| *s == c.source) {
-                Some(i) => i + 1,
-                None => {
-                    sources.push(&c.source);
-                    sources.len()
-                }
+            let (citation, reason) = match c.source.split_once("; ") {
+                Some((a, b)) => (a, Some(b)),
+                None => (c.source.as_str(), None),
             };
+            let mut tag = format!("[{}]", position_or_push(&mut citations, citation) + 1);
+            if let Some(reason) = reason {
+                tag.push_str(&format!(" ({})", reason_label(position_or_push(&mut reasons, reason))));
+            }
             out.push_str(&format!(
-                "| {} | {} | {} | {} | {} | [{n}] |\n",
+                "| {} | {} | {} | {} | {} | {tag} |\n",
                 escape_cell(&c.name),
                 format_value(c.value),
                 match c.comparator {
@@ -270,8 +291,11 @@ fn push_case(out: &mut String, dir: &Path, r: &CaseResult, section: Option<&str>
             ));
         }
         out.push('\n');
-        for (i, source) in sources.iter().enumerate() {
-            out.push_str(&format!("[{}] {}  \n", i + 1, source.replace(['\n', '\r'], " ")));
+        for (i, citation) in citations.iter().enumerate() {
+            out.push_str(&format!("[{}] {}  \n", i + 1, citation.replace(['\n', '\r'], " ")));
+        }
+        for (i, reason) in reasons.iter().enumerate() {
+            out.push_str(&format!("({}) {}  \n", reason_label(i), reason.replace(['\n', '\r'], " ")));
         }
         out.push('\n');
     }

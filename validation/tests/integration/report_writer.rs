@@ -216,7 +216,11 @@ fn readme_lists_cases_checks_images_and_sections() {
     let older = sample("older");
     write_case(tmp.path(), &older).unwrap();
 
-    let r = sample("taylor_green");
+    let mut r = sample("taylor_green");
+    // Two checks against one reference with different reasons for their tolerances.
+    for (tol, why) in [(0.05, "5 % at the paper's resolution"), (0.02, "2 % at twice the resolution")] {
+        r.checks.push(Check::rel_err("velocity", 1.0, 1.01, tol, format!("FEM (error bar 1e-5); {why}")));
+    }
     write_case(tmp.path(), &r).unwrap();
     LineChart::new("energy", "t", "E")
         .line("E", &r.series["energy"].x, &r.series["energy"].y)
@@ -260,6 +264,10 @@ fn readme_lists_cases_checks_images_and_sections() {
     // Each source once, as a numbered note under its table.
     assert!(md.contains("| [1] |"), "{md}");
     assert!(md.contains("\n[1] "), "{md}");
+    // A reference shared by checks is cited once; each check names its tolerance's reason.
+    assert!(md.contains("| [3] (a) |") && md.contains("| [3] (b) |"), "{md}");
+    assert_eq!(md.matches("[3] FEM (error bar 1e-5)  \n").count(), 1, "{md}");
+    assert!(md.contains("(a) 5 % at the paper's resolution  \n(b) 2 % at twice the resolution"), "{md}");
     assert_eq!(
         visible_files(&tmp.path().join("sections")),
         vec!["10-study.md", "20-bench.md", "30-long.md", "taylor_green.md"]
