@@ -335,6 +335,10 @@ impl<T: Real> Simulation<T> {
     }
 
     /// One fluid step.
+    ///
+    /// The step forks and joins rayon tasks a few times; call it from a rayon worker (inside
+    /// `ThreadPool::install` or `rayon::scope`, as `lbdem` does), not from a thread outside the
+    /// pool, where each join puts the caller to sleep and wakes it again.
     pub fn step(&mut self) -> Result<(), SimulationError> {
         self.update_ramp();
         let force = self.fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
