@@ -131,12 +131,7 @@ impl CoupledDiscs {
                 .step_with(|_, dst, layout, _| me.reset_interior(solids, dst, layout))
                 .map_err(CouplingError::Fluid)?;
         } else {
-            self.psm.update_map(solids, fluid.layout());
-            let force = fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
-            let psm = &mut self.psm;
-            fluid
-                .step_with(|src, dst, layout, op| psm.collide(solids, src, dst, layout, op, force))
-                .map_err(CouplingError::Fluid)?;
+            self.psm.step_fluid(solids, fluid).map_err(CouplingError::Fluid)?;
         }
         let (u, t) = (self.units, self.thickness);
         // The body force a stands for a driving pressure gradient −∇p₀ = ρ_f a, which a disc feels as

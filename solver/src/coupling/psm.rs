@@ -23,16 +23,16 @@
 //! Several discs may share a cell (near contact): their fractions are summed (and scaled down
 //! if the sum exceeds 1), B is computed from the total and shared in proportion to each ε_k.
 //!
-//! Only the cells of each disc's bounding box are visited (see [`SolidMap`]). The overlay runs
-//! in parallel over blocks of nodes; each node's new populations and each cell's share of the
-//! load are kept, then written and summed per disc in the map's fixed order, so the result does
-//! not depend on the number of threads.
+//! Only the cells of each disc's bounding box are visited (see [`SolidMap`]). In a coupled step
+//! ([`PartiallySaturatedCells::step_fluid`]) each task of the bulk kernel re-collides the
+//! covered nodes of the rows it has just written; [`PartiallySaturatedCells::collide`] does the
+//! same after the kernel, in bands of rows. Each cell's share of the load is kept and summed
+//! per disc in the map's fixed order, so the result does not depend on the number of threads.
 
 pub use super::options::{SolidCollision, Weighting};
-use super::psm_nodes::{NodeCollision, Planes, Runs};
+use super::psm_nodes::{NodeCollision, Runs};
 pub use super::solid_map::{CoveredCell, SolidMap};
-use crate::fluid::{CollisionOperator, Layout};
-use crate::lattice::{E, Q};
+use crate::fluid::{BandRows, CollisionOperator, Divergence, Fluid, Layout};
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -111,20 +111,26 @@ pub struct PartiallySaturatedCells {
 }
 
 /// Estimated heap bytes of the map and the overlay buffers for `cells` covered cells: the
-/// map's cells and the overlay's load parts (sized once), and each disc's own cell list and the node runs (grown by doubling: 1.5× on average);
-/// where each disc's cells start (`discs` + 1); with several discs, the row counts (`rows` + 1)
-/// that order the map by node.
+/// map's cells and the overlay's load parts (sized once), and each disc's own cell list and the
+/// node runs (grown by doubling: 1.5× on average); where each disc's cells start (`discs` + 1);
+/// with several discs, the row counts (`rows` + 1) that order the map by node; the runs of
+/// nodes by row (about one per disc and row it covers, 2√(cells/(π·discs)) rows each, grown by
+/// doubling) and where each row's runs start (`rows` + 2 at most).
 pub fn map_bytes_estimate(cells: f64, discs: usize, rows: usize) -> f64 {
     use std::mem::size_of;
     let sized = size_of::<CoveredCell>() + size_of::<[f64; 4]>();
     let grown = size_of::<CoveredCell>() + size_of::<usize>();
     let counts = if discs > 1 { (rows + 1) * size_of::<usize>() } else { 0 };
     let starts = (discs + 1) * size_of::<usize>();
-    cells * (sized as f64 + 1.5 * grown as f64) + (counts + starts) as f64
+    let runs =
+        if discs > 0 { discs as f64 * 2.0 * (cells / (std::f64::consts::PI * discs as f64)).sqrt() } else { 0.0 };
+    let per_run = size_of::<[usize; 2]>() + size_of::<[usize; 3]>();
+    let row_starts = (rows + 2) * size_of::<usize>();
+    cells * (sized as f64 + 1.5 * grown as f64) + (counts + starts + row_starts) as f64 + 1.5 * runs * per_run as f64
 }
 
-/// Nodes of the map per rayon task of the overlay (below two of them it stays on the calling
-/// thread).
+/// Covered nodes per rayon task of [`PartiallySaturatedCells::collide`] (below two of them it
+/// stays on the calling thread).
 const NODES_PER_TASK: usize = 1024;
 
 /// Discs per rayon task of the load sums.
@@ -210,7 +216,8 @@ impl PartiallySaturatedCells {
     /// `src` with the same `op` and `force` at every covered node (call it first among the
     /// overlays that write them). Accumulates the loads on
     /// `discs` (which must be the discs the map was built for). `force` is the fluid's body
-    /// force (lattice units), if any. Call it as the overlay of `Fluid::step_with`.
+    /// force (lattice units), if any. Call it as the overlay of `Fluid::step_with`;
+    /// [`step_fluid`](Self::step_fluid) does the same inside the kernel's tasks.
     pub fn collide<T: Real>(
         &mut self,
         discs: &[SolidDisc],
@@ -220,46 +227,73 @@ impl PartiallySaturatedCells {
         op: &CollisionOperator<T>,
         force: Option<(T, T)>,
     ) {
-        self.loads.clear();
-        self.loads.resize(discs.len(), HydrodynamicLoad::default());
-        self.shares.clear();
-        self.shares.resize(discs.len(), 0.0);
-        let node = NodeCollision {
-            tau: relaxation_time(op),
-            params: self.params,
-            offsets: std::array::from_fn(|i| -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize)),
-        };
-        let cells = self.map.cells();
-        let groups = self.map.groups();
-        let nodes = groups.len().saturating_sub(1);
-        self.parts.resize(cells.len(), [0.0; 4]);
-        let plane = layout.plane();
-        assert!(dst.len() >= Q * plane && groups.iter().take(nodes).all(|&a| cells[a].node < plane));
-        let job = Runs { node, groups, cells, discs, src, dst: Planes { ptr: dst.as_mut_ptr(), plane }, layout, force };
-        if nodes >= 2 * NODES_PER_TASK {
-            // Blocks of runs with their cells' load parts (disjoint slices); each block writes
-            // the populations of its own nodes.
-            let mut blocks = Vec::with_capacity(nodes.div_ceil(NODES_PER_TASK));
-            let mut parts = &mut self.parts[..];
-            for g0 in (0..nodes).step_by(NODES_PER_TASK) {
-                let g1 = (g0 + NODES_PER_TASK).min(nodes);
-                let (p, rest) = std::mem::take(&mut parts).split_at_mut(groups[g1] - groups[g0]);
-                parts = rest;
-                blocks.push((g0, g1, p));
+        self.begin();
+        let whole = BandRows::whole(dst, layout);
+        let (map, parts) = (&self.map, PartsPtr::new(&mut self.parts));
+        let node = || NodeCollision::new(op, self.params, layout);
+        if map.groups().len() > 2 * NODES_PER_TASK {
+            // Bands of whole rows holding about NODES_PER_TASK covered nodes each.
+            let (mut bands, mut rest, mut count) = (Vec::new(), whole, 0);
+            for y in 0..layout.ny().saturating_sub(1) {
+                count += map.runs_in_rows(y..y + 1).iter().map(|r| r[1] - r[0]).sum::<usize>();
+                if count >= NODES_PER_TASK {
+                    let (band, upper) = rest.split_at(y + 1);
+                    bands.push(band);
+                    (rest, count) = (upper, 0);
+                }
             }
-            blocks.into_par_iter().for_each(|(g0, g1, p)| job.run(g0..g1, p));
+            bands.push(rest);
+            bands.into_par_iter().for_each(|rows| collide_rows(map, node(), discs, src, &rows, layout, force, &parts));
         } else {
-            job.run(0..nodes, &mut self.parts);
+            collide_rows(map, node(), discs, src, &whole, layout, force, &parts);
         }
-        // Each disc's parts summed in the map's order: the same sums whatever the number of
-        // threads.
+        self.finish(discs.len());
+    }
+
+    /// One step of `fluid` with the map updated for `discs` (as [`update_map`](Self::update_map)
+    /// does, while the boundary links fill the halo) and the overlay of
+    /// [`collide`](Self::collide) run by each task of the kernel on the rows it has just
+    /// written: the same populations and loads, without a second pass over the covered nodes
+    /// or a second fork–join.
+    pub fn step_fluid<T: Real>(&mut self, discs: &[SolidDisc], fluid: &mut Fluid<T>) -> Result<(), Divergence> {
+        let force = fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
+        let layout = *fluid.layout();
+        let (periodic, excluded, params) = (self.periodic, self.excluded.as_deref(), self.params);
+        let mut shared = Shared { map: &mut self.map, parts: &mut self.parts, ptr: PartsPtr::default() };
+        let stepped = fluid.step_banded(
+            &mut shared,
+            |s| {
+                s.map.update(discs, &layout, periodic, excluded);
+                s.parts.resize(s.map.cells().len(), [0.0; 4]);
+                s.ptr = PartsPtr::new(s.parts);
+            },
+            &|s, src, rows, layout, op| {
+                collide_rows(s.map, NodeCollision::new(op, params, layout), discs, src, &rows, layout, force, &s.ptr)
+            },
+        );
+        self.finish(discs.len());
+        stepped
+    }
+
+    /// Sizes the cells' load parts for the map.
+    fn begin(&mut self) {
+        self.parts.resize(self.map.cells().len(), [0.0; 4]);
+    }
+
+    /// Each disc's load and share: its cells' parts summed in the map's order, the same sums
+    /// whatever the number of threads.
+    fn finish(&mut self, discs: usize) {
+        self.loads.clear();
+        self.loads.resize(discs, HydrodynamicLoad::default());
+        self.shares.clear();
+        self.shares.resize(discs, 0.0);
         match self.map.disc_starts() {
             Some(starts) => {
                 let parts = &self.parts;
                 let sum = |(k, (load, share)): (usize, (&mut HydrodynamicLoad, &mut f64))| {
                     (*load, *share) = sum_parts(&parts[starts[k]..starts[k + 1]]);
                 };
-                if discs.len() >= 2 * DISCS_PER_TASK {
+                if discs >= 2 * DISCS_PER_TASK {
                     let per_disc = self.loads.par_iter_mut().zip(self.shares.par_iter_mut()).enumerate();
                     per_disc.with_min_len(DISCS_PER_TASK).for_each(sum);
                 } else {
@@ -267,7 +301,7 @@ impl PartiallySaturatedCells {
                 }
             }
             None => {
-                for (g, part) in cells.iter().zip(&self.parts) {
+                for (g, part) in self.map.cells().iter().zip(&self.parts) {
                     let [b, fx, fy, torque] = *part;
                     if b == 0.0 {
                         continue;
@@ -280,6 +314,71 @@ impl PartiallySaturatedCells {
                 }
             }
         }
+    }
+}
+
+/// What the tasks of one banded step share: the map (updated beside the boundary links) and
+/// the cells' load parts they write.
+struct Shared<'a> {
+    map: &'a mut SolidMap,
+    parts: &'a mut Vec<[f64; 4]>,
+    /// The parts, once sized for the updated map.
+    ptr: PartsPtr,
+}
+
+/// The cells' load parts, written by the tasks of one overlay, each at the cells of its own
+/// rows.
+struct PartsPtr {
+    ptr: *mut [f64; 4],
+    len: usize,
+}
+
+impl Default for PartsPtr {
+    fn default() -> Self {
+        Self { ptr: std::ptr::null_mut(), len: 0 }
+    }
+}
+
+// SAFETY: tasks take disjoint ranges (`slice`); the parts outlive the overlay's tasks.
+unsafe impl Send for PartsPtr {}
+unsafe impl Sync for PartsPtr {}
+
+impl PartsPtr {
+    fn new(parts: &mut [[f64; 4]]) -> Self {
+        Self { ptr: parts.as_mut_ptr(), len: parts.len() }
+    }
+
+    /// Parts `a..b` (checked against the length `new` saw).
+    ///
+    /// # Safety
+    /// No other live slice overlaps `a..b`, and the parts `new` took are still borrowed and
+    /// untouched otherwise.
+    #[allow(clippy::mut_from_ref)] // a raw pointer, handed out in disjoint ranges
+    unsafe fn slice(&self, a: usize, b: usize) -> &mut [[f64; 4]] {
+        assert!(a <= b && b <= self.len, "parts {a}..{b} of {}", self.len);
+        std::slice::from_raw_parts_mut(self.ptr.add(a), b - a)
+    }
+}
+
+/// Collides the covered nodes of the rows `rows` holds, writing their cells' load parts.
+#[allow(clippy::too_many_arguments)]
+fn collide_rows<T: Real>(
+    map: &SolidMap,
+    node: NodeCollision,
+    discs: &[SolidDisc],
+    src: &[T],
+    rows: &BandRows<'_, T>,
+    layout: &Layout,
+    force: Option<(T, T)>,
+    parts: &PartsPtr,
+) {
+    let (cells, groups) = (map.cells(), map.groups());
+    let job = Runs { node, groups, cells, discs, src, dst: rows, layout, force };
+    for &[g0, g1] in map.runs_in_rows(rows.rows()) {
+        // SAFETY: a run's cells belong to its nodes, which lie in one row; each row is held by
+        // one `BandRows`, so no two tasks take overlapping parts.
+        let p = unsafe { parts.slice(groups[g0], groups[g1]) };
+        job.run(g0..g1, p);
     }
 }
 
@@ -358,5 +457,48 @@ mod tests {
         overlaid.step_with(|s, d, l, o| psm.collide(&[], s, d, l, o, None)).unwrap();
         assert!(plain.populations() == overlaid.populations());
         assert!(psm.loads().is_empty());
+    }
+
+    /// The overlay inside the kernel's tasks gives the bits of the overlay after the kernel:
+    /// discs across the boundaries of the kernel's bands of rows, apart and sharing nodes, on
+    /// one and three threads, with a body force.
+    #[test]
+    fn the_banded_overlay_is_bitwise_the_overlay_after_the_kernel() {
+        use crate::fluid::{Bgk, Fluid, SideCondition, Sides};
+        let op = CollisionOperator::Bgk(Bgk::<f64>::new(0.56));
+        let sides = Sides::channel(SideCondition::Wall, SideCondition::Wall);
+        let force = Some([2e-6, -1e-6]);
+        let discs = [
+            SolidDisc { center: [12.3, 63.6], radius: 7.2, velocity: [0.01, -0.02], angular_velocity: 1e-3 },
+            SolidDisc { center: [25.1, 70.9], radius: 6.1, velocity: [-0.003, 0.004], angular_velocity: -2e-3 },
+            SolidDisc { center: [20.4, 129.2], radius: 9.5, velocity: [0.0, 0.01], angular_velocity: 0.0 },
+        ];
+        let mut apart = discs;
+        apart[1].center[0] = 31.5;
+        for (threads, discs) in [(1, discs), (3, discs), (3, apart)] {
+            let sharing = discs[1].center[0] < 30.0;
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut after = Fluid::<f64>::new(40, 200, op, &sides, None, force);
+                let mut banded = Fluid::<f64>::new(40, 200, op, &sides, None, force);
+                let mut a = PartiallySaturatedCells::new(PsmParams::default(), [true, false]);
+                let mut b = a.clone();
+                let f = force.map(|f| (f[0], f[1]));
+                let mut moving = discs;
+                for _ in 0..4 {
+                    a.update_map(&moving, after.layout());
+                    after.step_with(|s, d, l, o| a.collide(&moving, s, d, l, o, f)).unwrap();
+                    b.step_fluid(&moving, &mut banded).unwrap();
+                    assert!(after.populations() == banded.populations(), "{threads} threads: populations");
+                    assert_eq!(a.loads(), b.loads(), "{threads} threads: loads");
+                    assert_eq!(a.solid_shares(), b.solid_shares());
+                    for d in &mut moving {
+                        d.center[0] += 0.3;
+                        d.center[1] -= 0.7;
+                    }
+                }
+                assert_eq!(a.map().disc_starts().is_none(), sharing, "the map's order");
+            });
+        }
     }
 }

@@ -12,7 +12,7 @@ use crate::fluid::collision::velocity_momentum;
 use crate::fluid::lanes::{self, moments_stored, Lanes, Pack};
 #[cfg(target_arch = "x86_64")]
 use crate::fluid::stream_collide::Isa;
-use crate::fluid::Layout;
+use crate::fluid::{BandRows, Layout};
 use crate::lattice::{E, OPP, Q, W as WEIGHTS};
 use crate::real::Real;
 
@@ -82,40 +82,6 @@ fn widen<T: Real, const W: usize>(v: Pack<T, W>) -> Pack<f64, W> {
     Pack(w)
 }
 
-/// The population buffer the overlay's blocks write into, each only at its own nodes.
-pub(super) struct Planes<T> {
-    pub(super) ptr: *mut T,
-    pub(super) plane: usize,
-}
-
-// SAFETY: blocks write disjoint nodes (see `PartiallySaturatedCells::collide`); the buffer
-// outlives the parallel loop.
-unsafe impl<T: Send> Send for Planes<T> {}
-unsafe impl<T: Send + Sync> Sync for Planes<T> {}
-
-impl<T: Real> Planes<T> {
-    /// Population `i` of the `W` nodes from `node` on.
-    ///
-    /// # Safety
-    /// As [`Planes::write`], for each of the `W` nodes.
-    #[inline(always)]
-    unsafe fn read<const W: usize>(&self, i: usize, node: usize) -> Pack<T, W> {
-        Pack(std::ptr::read_unaligned(self.ptr.add(i * self.plane + node) as *const [T; W]))
-    }
-
-    /// Writes population `i` of the `W` nodes from `node` on.
-    ///
-    /// # Safety
-    /// `node` < the plane length, the buffer holds Q planes, and no other thread accesses
-    /// this node meanwhile.
-    #[inline(always)]
-    unsafe fn write<const W: usize>(&self, i: usize, node: usize, v: Pack<f64, W>) {
-        for (k, x) in v.0.iter().enumerate() {
-            *self.ptr.add(i * self.plane + node + k) = T::from_f64(*x);
-        }
-    }
-}
-
 /// One overlay pass: the node collision and what it reads and writes.
 pub(super) struct Runs<'a, T> {
     pub(super) node: NodeCollision,
@@ -123,7 +89,9 @@ pub(super) struct Runs<'a, T> {
     pub(super) cells: &'a [CoveredCell],
     pub(super) discs: &'a [SolidDisc],
     pub(super) src: &'a [T],
-    pub(super) dst: Planes<T>,
+    /// The rows of the destination being rewritten: the kernel's collision in, the PSM
+    /// collision out.
+    pub(super) dst: &'a BandRows<'a, T>,
     pub(super) layout: &'a Layout,
     pub(super) force: Option<(T, T)>,
 }
@@ -190,15 +158,11 @@ impl<T: Real> Runs<'_, T> {
     fn single(&self, k: usize, base: usize, parts: &mut [[f64; 4]]) {
         let (a, b) = (self.groups[k], self.groups[k + 1]);
         let node = self.cells[a].node;
-        // SAFETY: `collide` asserted the node inside the Q planes of `dst`; distinct runs of the
-        // map have distinct nodes, and each run belongs to one block, so no other thread reads
-        // or writes this node meanwhile.
-        let fluid: [T; Q] = std::array::from_fn(|i| unsafe { self.dst.read::<1>(i, node) }.0[0]);
+        let fluid: [T; Q] = std::array::from_fn(|i| self.dst.read::<1>(i, node)[0]);
         let p = &mut parts[a - base..b - base];
         let out = self.node.collide(&self.cells[a..b], self.discs, self.src, fluid, self.layout, self.force, p);
         for (i, v) in out.into_iter().enumerate() {
-            // SAFETY: as the read above.
-            unsafe { self.dst.write::<1>(i, node, Pack([v])) };
+            self.dst.write::<1>(i, node, [T::from_f64(v)]);
         }
     }
 
@@ -223,14 +187,12 @@ impl<T: Real> Runs<'_, T> {
             return false;
         }
         let mut fluid = [Pack([T::ZERO; W]); Q];
-        // SAFETY: each of the W nodes is the node of one of the runs k .. k + W: as in `single`.
-        lanes::each_population!(i => fluid[i] = unsafe { self.dst.read::<W>(i, node) });
+        lanes::each_population!(i => fluid[i] = Pack(self.dst.read::<W>(i, node)));
         let out = self.node.collide_pack(cells, Pack(b), self.discs, self.src, fluid, self.layout, self.force, {
             &mut parts[a - base..a - base + W]
         });
         for (i, v) in out.into_iter().enumerate() {
-            // SAFETY: as the read above.
-            unsafe { self.dst.write::<W>(i, node, v) };
+            self.dst.write::<W>(i, node, v.0.map(T::from_f64));
         }
         true
     }
@@ -245,6 +207,15 @@ pub(super) struct NodeCollision {
 }
 
 impl NodeCollision {
+    /// The collision for operator `op` on `layout`.
+    pub(super) fn new<T: Real>(op: &crate::fluid::CollisionOperator<T>, params: PsmParams, layout: &Layout) -> Self {
+        Self {
+            tau: super::psm::relaxation_time(op),
+            params,
+            offsets: std::array::from_fn(|i| -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize)),
+        }
+    }
+
     /// B of cell `k` of the node's `group` (one cell per disc covering it): B of the summed
     /// fraction (scaled down to 1 if it exceeds it), shared in proportion to each ε_k.
     #[inline(always)]
@@ -347,7 +318,6 @@ impl NodeCollision {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::coupling::psm::relaxation_time;
     use crate::coupling::solid_map::SolidMap;
     use crate::fluid::CollisionOperator;
 
@@ -375,17 +345,14 @@ mod tests {
         let src: Vec<T> = (0..layout.len()).map(|k| T::from_f64(0.11 + 0.01 * (k as f64 * 0.618).sin())).collect();
         let mut dst: Vec<T> = (0..layout.len()).map(|k| T::from_f64(0.11 + 0.01 * (k as f64 * 0.377).cos())).collect();
         let mut parts = vec![[0.0; 4]; map.cells().len()];
+        let rows = BandRows::whole(&mut dst, &layout);
         let job = Runs {
-            node: NodeCollision {
-                tau: relaxation_time(op),
-                params,
-                offsets: std::array::from_fn(|i| -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize)),
-            },
+            node: NodeCollision::new(op, params, &layout),
             groups: map.groups(),
             cells: map.cells(),
             discs,
             src: &src,
-            dst: Planes { ptr: dst.as_mut_ptr(), plane: layout.plane() },
+            dst: &rows,
             layout: &layout,
             force,
         };

@@ -68,9 +68,16 @@ pub struct SolidMap {
     /// The discs' own lists, valid for `grid`.
     per_disc: Vec<DiscCells>,
     grid: Option<Grid>,
-    /// Scratch: bounding boxes, and the row counts of the counting sort.
+    /// Runs of consecutive groups `[g0, g1)` lying in one row, ordered by row (stably), and
+    /// where the runs of each row start, then `row_runs.len()` (one entry per row up to the
+    /// highest covered row, plus one).
+    row_runs: Vec<[usize; 2]>,
+    row_starts: Vec<usize>,
+    /// Scratch: bounding boxes, the row counts of the counting sort, and the runs by row
+    /// before they are ordered (row, g0, g1).
     boxes: Vec<[i64; 4]>,
     rows: Vec<usize>,
+    runs: Vec<[usize; 3]>,
 }
 
 impl SolidMap {
@@ -145,13 +152,54 @@ impl SolidMap {
         } else {
             self.sort_by_node(total, grid.ny);
         }
+        self.group();
+    }
+
+    /// The runs of cells of one node (`groups`), and the runs of groups by row.
+    fn group(&mut self) {
         self.groups.clear();
+        self.runs.clear();
         for (i, c) in self.cells.iter().enumerate() {
             if i == 0 || self.cells[i - 1].node != c.node {
+                let g = self.groups.len();
                 self.groups.push(i);
+                match self.runs.last_mut() {
+                    Some(r) if r[0] == c.y => r[2] = g + 1,
+                    _ => self.runs.push([c.y, g, g + 1]),
+                }
             }
         }
         self.groups.push(self.cells.len());
+        // A counting sort of the runs on their row (stable).
+        let rows = self.runs.iter().map(|r| r[0] + 1).max().unwrap_or(0);
+        self.row_starts.clear();
+        self.row_starts.resize(rows + 1, 0);
+        for r in &self.runs {
+            self.row_starts[r[0] + 1] += 1;
+        }
+        for y in 0..rows {
+            self.row_starts[y + 1] += self.row_starts[y];
+        }
+        self.rows.clear();
+        self.rows.extend_from_slice(&self.row_starts);
+        self.row_runs.clear();
+        self.row_runs.resize(self.runs.len(), [0; 2]);
+        for r in &self.runs {
+            let slot = &mut self.rows[r[0]];
+            self.row_runs[*slot] = [r[1], r[2]];
+            *slot += 1;
+        }
+    }
+
+    /// The runs of groups `[g0, g1)` (see [`groups`](Self::groups)) whose nodes lie in rows
+    /// `rows`, each run within one row, ordered by row.
+    pub fn runs_in_rows(&self, rows: std::ops::Range<usize>) -> &[[usize; 2]] {
+        let last = self.row_starts.len().saturating_sub(1);
+        let (a, b) = (rows.start.min(last), rows.end.min(last));
+        if a >= b {
+            return &[];
+        }
+        &self.row_runs[self.row_starts[a]..self.row_starts[b]]
     }
 
     /// The disc-major list stably ordered by node: a counting sort on rows, then each row
@@ -182,10 +230,9 @@ impl SolidMap {
     /// A map from explicit cells (tests, or maps built elsewhere); they are sorted by node.
     pub fn from_cells(mut cells: Vec<CoveredCell>) -> Self {
         cells.sort_by_key(|c| c.node);
-        let mut groups: Vec<usize> =
-            (0..cells.len()).filter(|&i| i == 0 || cells[i - 1].node != cells[i].node).collect();
-        groups.push(cells.len());
-        Self { cells, groups, ..Self::default() }
+        let mut map = Self { cells, ..Self::default() };
+        map.group();
+        map
     }
 
     /// Where each disc's cells start in [`cells`](Self::cells), then its length, when they
@@ -219,6 +266,9 @@ impl SolidMap {
             + vec_bytes(&self.boxes)
             + vec_bytes(&self.rows)
             + vec_bytes(&self.disc_starts)
+            + vec_bytes(&self.row_runs)
+            + vec_bytes(&self.row_starts)
+            + vec_bytes(&self.runs)
     }
 
     /// Σ ε over the cells of disc `k` (its area on the lattice).

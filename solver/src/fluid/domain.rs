@@ -1,12 +1,13 @@
 //! `Fluid`: the populations of one domain, its operator, body force and boundary links, and the
 //! step that ties them together.
 
+use super::band_rows::BandRows;
 use super::boundary::{build_links, Link, Sides};
 use super::collision::CollisionOperator;
 use super::layout::Layout;
 use super::link_plan::LinkPlan;
 use super::pages;
-use super::stream_collide::{stream_collide_stored, KernelConfig};
+use super::stream_collide::{stream_collide_banded, stream_collide_stored, KernelConfig};
 use crate::lattice::{equilibrium, moments, CS2, Q, W};
 use crate::real::Real;
 
@@ -34,6 +35,10 @@ impl std::fmt::Display for Divergence {
 }
 
 impl std::error::Error for Divergence {}
+
+/// An overlay run by each task of the kernel on the rows of the destination it has just
+/// written: (its state, the source, those rows, the layout, the operator).
+pub type BandOverlay<'h, S, T> = &'h (dyn Fn(&S, &[T], BandRows<'_, T>, &Layout, &CollisionOperator<T>) + Sync);
 
 /// A D2Q9 fluid on an `nx × ny` lattice (lattice units throughout).
 pub struct Fluid<T: Real> {
@@ -383,25 +388,51 @@ impl<T: Real> Fluid<T> {
         overlay: impl FnOnce(&[T], &mut [T], &Layout, &CollisionOperator<T>),
     ) -> Result<(), Divergence> {
         self.decentre();
-        self.advance(overlay)
+        self.advance(None, false, overlay)
+    }
+
+    /// One step in which each rayon task of the kernel runs `per_band` (with `state`, the
+    /// source, the rows of the destination it has just written, the layout and the operator)
+    /// before the task ends: an overlay that rewrites the nodes of those rows, inside the
+    /// step's single fork–join. `beside` prepares `state` (a solid map) while the boundary
+    /// links fill the halo, in a rayon join. The overlay sees plain f_i, as
+    /// [`step_with`](Self::step_with)'s does.
+    pub fn step_banded<S: Send + Sync>(
+        &mut self,
+        state: &mut S,
+        beside: impl FnOnce(&mut S) + Send,
+        per_band: BandOverlay<'_, S, T>,
+    ) -> Result<(), Divergence> {
+        self.decentre();
+        let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
+        let (links, src, layout, scale) = (&self.links, &mut self.src, &self.layout, self.inflow_scale);
+        rayon::join(|| beside(state), || links.apply(src, layout, scale, force));
+        let state = &*state;
+        let hook = |_: &(), src: &[T], rows: BandRows<'_, T>, layout: &Layout, op: &CollisionOperator<T>| {
+            per_band(state, src, rows, layout, op)
+        };
+        self.advance(Some(&hook), true, |_, _, _, _| {})
     }
 
     fn advance(
         &mut self,
+        per_band: Option<BandOverlay<'_, (), T>>,
+        halo_filled: bool,
         overlay: impl FnOnce(&[T], &mut [T], &Layout, &CollisionOperator<T>),
     ) -> Result<(), Divergence> {
-        let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
-        self.links.apply(&mut self.src, &self.layout, self.inflow_scale, force);
+        if !halo_filled {
+            let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
+            self.links.apply(&mut self.src, &self.layout, self.inflow_scale, force);
+        }
         let config = KernelConfig::auto::<T>(&self.layout);
-        let bad = stream_collide_stored(
-            &self.src,
-            &mut self.dst,
-            &self.layout,
-            &self.operator,
-            self.force,
-            self.centred,
-            config,
-        );
+        let (src, layout, op) = (&self.src[..], &self.layout, &self.operator);
+        let bad = match per_band {
+            None => stream_collide_stored(src, &mut self.dst, layout, op, self.force, self.centred, config),
+            Some(hook) => {
+                let after = |rows: BandRows<'_, T>| hook(&(), src, rows, layout, op);
+                stream_collide_banded(src, &mut self.dst, layout, op, self.force, self.centred, config, &after)
+            }
+        };
         overlay(&self.src, &mut self.dst, &self.layout, &self.operator);
         // Solid nodes hold garbage after the kernel; rest them so outputs stay meaningful.
         let off = self.storage_offset();
@@ -420,7 +451,7 @@ impl<T: Real> Fluid<T> {
 
     /// One plain step.
     pub fn step(&mut self) -> Result<(), Divergence> {
-        self.advance(|_, _, _, _| {})
+        self.advance(None, false, |_, _, _, _| {})
     }
 
     /// Finds the first bad node of `row` (or of the whole domain, since the overlay may have

@@ -1,6 +1,7 @@
 //! The D2Q9 fluid: layout of the populations, collision operators, Guo forcing, the fused
 //! stream–collide kernel, boundary links and obstacle masks.
 
+pub mod band_rows;
 pub mod bgk;
 pub mod boundary;
 pub mod collision;
@@ -18,6 +19,7 @@ pub mod pages;
 pub mod probe;
 pub mod stream_collide;
 
+pub use band_rows::BandRows;
 pub use boundary::{SideCondition, Sides, VelocityProfile};
 pub use collision::{
     default_magic, Bgk, Collide, CollisionOperator, Mrt, Trt, DEFAULT_MAGIC, MRT_ODD_RATIO, TRT_ODD_RATIO,

@@ -2,18 +2,16 @@
 //! source buffer, collides, and writes the destination buffer. Boundaries are not handled here:
 //! their rules fill the source buffer's halo and solid nodes before the kernel runs.
 //!
-//! What makes it fast (each point measured on the development machine, against the previous
-//! node-by-node kernel; the record is the performance section of `reports/README.md`):
+//! What makes it fast (each point measured against the previous node-by-node kernel):
 //! - Nodes go in blocks of one vector register per population (8 f64 or 16 f32 with AVX-512,
 //!   4 or 8 with AVX2, 4 f32 with SSE2): the nine pulled populations of a block are copied into
 //!   local [`Pack`]s and BGK, TRT and MRT run on them with one vector operation per arithmetic
 //!   step ([`super::lanes`]); other operators go lane by lane on the same locals. Locals cannot
-//!   alias the buffers, so LLVM keeps them in registers; a node-by-node loop over raw pointers
-//!   stays scalar. A block writes its populations itself (returning them as an array cost a
-//!   `memcpy` per block), and a row's last block overlaps the previous one instead of leaving
-//!   a scalar remainder. Blocks of two registers per population
-//!   spill (AVX2 f64 with 8 lanes ran at 2/3 the speed of 4 lanes). The baseline f64 instance
-//!   stays node by node, where LLVM's own packing was the fastest.
+//!   alias the buffers, so LLVM keeps them in registers. A block writes its populations itself
+//!   (returning an array cost a `memcpy` per block), and a row's last block overlaps the previous
+//!   one instead of leaving a scalar remainder. Blocks of two registers per population spill
+//!   (AVX2 f64 with 8 lanes ran at 2/3 the speed of 4). The baseline f64 instance stays node by
+//!   node, where LLVM's own packing was the fastest.
 //! - The kernel is compiled for AVX-512, AVX2 + FMA and the baseline instruction set, chosen
 //!   once at run time ([`Isa::detect`]). Rust never contracts `a * b + c` into an FMA, and
 //!   vector division is exact, so every instance gives bitwise the same populations.
@@ -24,13 +22,13 @@
 //! - Each block prefetches the source lines it will pull [`PREFETCH_LINES`] lines ahead: the
 //!   hardware prefetchers alone kept an operator with more arithmetic per node than BGK from
 //!   overlapping it with memory traffic.
-//! - Rows are split across rayon tasks of about 16 k nodes; nothing is allocated and no index
-//!   is bounds-checked inside a step.
-//! - Each band realigns its stack frame to 64 bytes (`Kernel::band_generic`): LLVM aligns
-//!   vector spill slots beyond 16 bytes only in a frame it realigns anyway, so whether a 32- or
-//!   64-byte spill straddled a cache line depended on the caller's stack depth, and one kernel
-//!   ran up to 5× slower from some call sites than from others.
+//! - Rows are split across rayon tasks of about 16 k nodes (an overlay may run in each task on
+//!   its rows); nothing is allocated and no index is bounds-checked inside a step.
+//! - Each band realigns its stack frame to 64 bytes (`Kernel::band_generic`): LLVM aligns vector
+//!   spill slots beyond 16 bytes only in a frame it realigns anyway, so a spill could straddle a
+//!   cache line depending on the caller's stack depth (up to 5× slower from some call sites).
 
+use super::band_rows::{AfterBand, BandRows};
 use super::collision::Collide;
 use super::lanes::{each_population, Pack};
 use super::layout::Layout;
@@ -49,9 +47,8 @@ pub const fn lanes<T>() -> usize {
     BLOCK_BYTES / std::mem::size_of::<T>()
 }
 
-/// Two buffers (source and destination) larger than this are written with non-temporal
-/// stores: below it they are likely to stay in the last-level cache, where ordinary stores are
-/// faster (measured crossover on the development machine, see the performance report).
+/// Two buffers (source and destination) larger than this are written with non-temporal stores:
+/// below it they likely stay in the last-level cache, where ordinary stores are faster.
 pub const NON_TEMPORAL_MIN_BYTES: usize = 64 << 20;
 
 /// Source lines are prefetched this many cache lines ahead of the block that reads them: with
@@ -164,7 +161,7 @@ fn streams<T>(isa: Isa) -> bool {
     cfg!(target_arch = "x86_64") && !(isa == Isa::Baseline && std::mem::size_of::<T>() == 8)
 }
 
-/// A raw pointer shared by the row tasks; each task writes disjoint rows of the destination.
+/// A raw pointer shared by the row tasks, which write disjoint rows of the destination.
 #[derive(Clone, Copy)]
 struct SharedPtr<T>(*mut T);
 unsafe impl<T> Send for SharedPtr<T> {}
@@ -177,7 +174,7 @@ unsafe impl<T> Sync for SharedPtr<T> {}
 type Band<T, C> = unsafe fn(&Kernel<T>, &C, bool, bool, Isa, bool, std::ops::Range<usize>) -> Option<usize>;
 
 /// The kernel for one operator type: the buffers and choices checked, rows split over rayon
-/// tasks, each task run by `band`. Populations are zero-centred (f_i − w_i in both buffers)
+/// tasks, each run by `band`, then `after` on its rows. Populations are zero-centred (f_i − w_i)
 /// when `centred` ([`Collide::collide_stored`]); `force` is the uniform body force (lattice
 /// units), `None` leaves the forcing term out.
 ///
@@ -193,6 +190,7 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
     centred: bool,
     config: KernelConfig,
     band: Band<T, C>,
+    after: Option<AfterBand<'_, T>>,
 ) -> Option<usize> {
     assert!(src.len() >= layout.len() && dst.len() >= layout.len(), "buffers shorter than the layout");
     assert!(config.isa.available(), "the {} kernel needs a CPU feature this machine lacks", config.isa.name());
@@ -222,8 +220,12 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
         let rows = t * chunk..((t + 1) * chunk).min(layout.ny());
         // SAFETY: see `Kernel::band`: tasks write disjoint row ranges of dst within 0..ny, the
         // ISA was checked and `nt` decided above, and `band` is one of `entry`'s functions.
-        if let Some(y) = unsafe { band(&kernel, op, force.is_some(), centred, config.isa, nt, rows) } {
+        if let Some(y) = unsafe { band(&kernel, op, force.is_some(), centred, config.isa, nt, rows.clone()) } {
             bad_row.fetch_min(y, Ordering::Relaxed);
+        }
+        if let Some(after) = after {
+            // SAFETY: dst holds the layout's planes, and this task alone owns these rows.
+            after(unsafe { BandRows::from_raw(kernel.dst.0, layout, rows) });
         }
     });
     let r = bad_row.load(Ordering::Relaxed);
@@ -595,4 +597,4 @@ mod entry;
 #[cfg(test)]
 mod tests;
 
-pub use entry::{stream_collide, stream_collide_stored, stream_collide_with, KernelPrecision};
+pub use entry::{stream_collide, stream_collide_banded, stream_collide_stored, stream_collide_with, KernelPrecision};

@@ -46,7 +46,7 @@ pub struct CoupledScene {
 }
 
 /// The scene `name` of [`SCENES`], long enough never to end inside the bench.
-fn scene(name: &str) -> Scene {
+pub fn scene(name: &str) -> Scene {
     if name == "settling-paper" {
         paper_setup(PAPER_TAUS[0], 1, 1.0e3).scene()
     } else {

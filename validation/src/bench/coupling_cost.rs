@@ -17,7 +17,8 @@ pub struct PartCost {
     pub nodes: usize,
     pub covered_cells: usize,
     /// Microseconds per fluid step: the bare fluid step, the solid-map update, the PSM
-    /// overlay (timed inside the overlay), the DEM sub-steps (20 per fluid step).
+    /// overlay (run by the kernel's tasks on their rows: the step with it less the bare step
+    /// of the same block), the DEM sub-steps (20 per fluid step).
     pub bare_us: f64,
     pub map_us: f64,
     pub overlay_us: f64,
@@ -82,19 +83,13 @@ pub fn coupling_cost(nx: usize, ny: usize, discs: usize, steps: usize) -> Result
             }
             let t0 = Instant::now();
             psm.update_map(&moving, fluid.layout());
-            m += t0.elapsed().as_secs_f64();
-            let mut inside = 0.0;
-            fluid
-                .step_with(|src, dst, l, op| {
-                    let t0 = Instant::now();
-                    psm.collide(&moving, src, dst, l, op, None);
-                    inside = t0.elapsed().as_secs_f64();
-                })
-                .map_err(|e| BenchError::Diverged(e.to_string()))?;
-            o += inside;
+            let t1 = Instant::now();
+            psm.step_fluid(&moving, &mut fluid).map_err(|e| BenchError::Diverged(e.to_string()))?;
+            m += (t1 - t0).as_secs_f64();
+            o += t1.elapsed().as_secs_f64();
         }
         map = map.min(m / steps as f64);
-        overlay = overlay.min(o / steps as f64);
+        overlay = overlay.min(o / steps as f64 - bare).max(0.0);
         if discs > 0 {
             let t0 = Instant::now();
             for _ in 0..steps {

@@ -272,7 +272,7 @@ fn coupled_section(r: &BenchReport) -> String {
     if let Some(c) = &r.disc_cost {
         s.push_str(&format!(
             "\n{} discs in the DKT domain ({} nodes, {} covered cells), µs per fluid step (best of three blocks): \
-             bare step {:.0}, solid map {:.0}, PSM overlay {:.0}, DEM (20 sub-steps) {:.0}; coupling / bare step {:.2}.\n",
+             bare step {:.0}, solid map {:.0}, PSM overlay (the step with it less the bare step) {:.0}, DEM (20 sub-steps) {:.0}; coupling / bare step {:.2}.\n",
             c.discs, c.nodes, c.covered_cells, c.bare_us, c.map_us, c.overlay_us, c.dem_us, c.overhead_fraction
         ));
     }

@@ -16,6 +16,7 @@
 //! type's module, and a direct call from the rayon closure would copy them into rayon's units.
 
 use super::{stream_collide_typed, Isa, Kernel, KernelConfig};
+use crate::fluid::band_rows::AfterBand;
 use crate::fluid::collision::{Bgk, CollisionOperator, Mrt, Trt};
 use crate::fluid::kbc::Kbc;
 use crate::fluid::layout::Layout;
@@ -52,7 +53,7 @@ pub fn stream_collide_with<T: Real>(
     force: Option<[T; 2]>,
     config: KernelConfig,
 ) -> Option<usize> {
-    T::stream_collide_op(src, dst, layout, op, force, false, config)
+    T::stream_collide_op(src, dst, layout, op, force, false, config, None)
 }
 
 /// [`stream_collide_with`] on populations in the stored form: zero-centred (f_i − w_i in both
@@ -69,13 +70,34 @@ pub fn stream_collide_stored<T: Real>(
     centred: bool,
     config: KernelConfig,
 ) -> Option<usize> {
-    T::stream_collide_op(src, dst, layout, op, force, centred, config)
+    T::stream_collide_op(src, dst, layout, op, force, centred, config, None)
+}
+
+/// [`stream_collide_stored`], and `after` run by each rayon task on the rows of `dst` it has
+/// just written, before the task ends: an overlay that rewrites a few nodes (partially
+/// saturated cells) does so while its rows are in the cache, inside the step's one fork–join.
+///
+/// # Panics
+/// As [`stream_collide_with`].
+#[allow(clippy::too_many_arguments)]
+pub fn stream_collide_banded<T: Real>(
+    src: &[T],
+    dst: &mut [T],
+    layout: &Layout,
+    op: &CollisionOperator<T>,
+    force: Option<[T; 2]>,
+    centred: bool,
+    config: KernelConfig,
+    after: AfterBand<'_, T>,
+) -> Option<usize> {
+    T::stream_collide_op(src, dst, layout, op, force, centred, config, Some(after))
 }
 
 /// A precision the kernel is compiled for (`f32`, `f64`): a supertrait of [`Real`], so that
 /// generic code reaches the instances compiled in this crate.
 pub trait KernelPrecision: Sized {
-    /// [`stream_collide_stored`]; call that instead.
+    /// [`stream_collide_banded`]; call that or [`stream_collide_stored`] instead.
+    #[allow(clippy::too_many_arguments)]
     fn stream_collide_op(
         src: &[Self],
         dst: &mut [Self],
@@ -84,6 +106,7 @@ pub trait KernelPrecision: Sized {
         force: Option<[Self; 2]>,
         centred: bool,
         config: KernelConfig,
+        after: Option<AfterBand<'_, Self>>,
     ) -> Option<usize>;
 }
 
@@ -142,10 +165,11 @@ macro_rules! kernel_precision {
                 force: Option<[Self; 2]>,
                 centred: bool,
                 config: KernelConfig,
+                after: Option<AfterBand<'_, Self>>,
             ) -> Option<usize> {
                 macro_rules! run {
                     ($o:expr, $band:path) => {
-                        stream_collide_typed(src, dst, layout, $o, force, centred, config, $band)
+                        stream_collide_typed(src, dst, layout, $o, force, centred, config, $band, after)
                     };
                 }
                 match op {

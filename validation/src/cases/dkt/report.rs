@@ -120,7 +120,7 @@ pub(super) fn write_section(
         }
     }
     if !costs.is_empty() {
-        b.push_str(&format!("\nThe 5 s pair run: {} steps of {} nodes at {:.1} MLUPS (coupling included).\n\nCost of the coupling per fluid step (best of three blocks):\n\n| domain | discs | covered cells | bare step (µs) | solid map (µs) | PSM overlay (µs) | DEM, 20 sub-steps (µs) | map + overlay per covered cell (ns) | extra / bare |\n|---|---|---|---|---|---|---|---|---|\n", pair.steps, pair.nodes, mlups));
+        b.push_str(&format!("\nThe 5 s pair run: {} steps of {} nodes at {:.1} MLUPS (coupling included).\n\nCost of the coupling per fluid step (best of three blocks):\n\n| domain | discs | covered cells | bare step (µs) | solid map (µs) | PSM overlay, in the step (µs) | DEM, 20 sub-steps (µs) | map + overlay per covered cell (ns) | extra / bare |\n|---|---|---|---|---|---|---|---|---|\n", pair.steps, pair.nodes, mlups));
         for c in costs {
             b.push_str(&format!(
                 "| {} nodes | {} | {} | {:.0} | {:.1} | {:.1} | {:.1} | {:.0} | {:.3} |\n",
