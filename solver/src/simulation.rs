@@ -341,13 +341,11 @@ impl<T: Real> Simulation<T> {
     /// pool, where each join puts the caller to sleep and wakes it again.
     pub fn step(&mut self) -> Result<(), SimulationError> {
         self.update_ramp();
-        let force = self.fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
         match (&mut self.particles, &mut self.obstacles.psm, self.steady.as_mut()) {
             (Some(p), _, _) => p.step(&mut self.fluid)?,
             (None, None, None) => self.fluid.step()?,
             (None, None, Some(d)) => self.fluid.step_with(|_, dst, _, _| d.apply(dst))?,
-            (None, Some(psm), d) => self.fluid.step_with(|src, dst, layout, op| {
-                psm.collide(src, dst, layout, op, force);
+            (None, Some(psm), d) => psm.step_fluid(&mut self.fluid, |dst| {
                 if let Some(d) = d {
                     d.apply(dst);
                 }

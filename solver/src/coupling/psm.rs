@@ -178,7 +178,8 @@ impl PartiallySaturatedCells {
         self.map.update(discs, layout, periodic, self.excluded.as_deref());
     }
 
-    /// Replaces the solid map (e.g. by one from [`SolidMap::from_cells`]).
+    /// Replaces the solid map (e.g. by one from [`SolidMap::from_cells`]) for
+    /// [`collide`](Self::collide); [`step_fluid`](Self::step_fluid) rebuilds it from its discs.
     pub fn set_map(&mut self, map: SolidMap) {
         self.map = map;
     }
@@ -256,6 +257,17 @@ impl PartiallySaturatedCells {
     /// written: the same populations and loads, without a second pass over the covered nodes
     /// or a second fork–join.
     pub fn step_fluid<T: Real>(&mut self, discs: &[SolidDisc], fluid: &mut Fluid<T>) -> Result<(), Divergence> {
+        self.step_fluid_then(discs, fluid, |_| {})
+    }
+
+    /// [`step_fluid`](Self::step_fluid), then `then` on the new populations (a filter that must
+    /// see the overlay's result).
+    pub fn step_fluid_then<T: Real>(
+        &mut self,
+        discs: &[SolidDisc],
+        fluid: &mut Fluid<T>,
+        then: impl FnOnce(&mut [T]),
+    ) -> Result<(), Divergence> {
         let force = fluid.force().map(|f| (T::from_f64(f[0]), T::from_f64(f[1])));
         let layout = *fluid.layout();
         let (periodic, excluded, params) = (self.periodic, self.excluded.as_deref(), self.params);
@@ -270,6 +282,7 @@ impl PartiallySaturatedCells {
             &|s, src, rows, layout, op| {
                 collide_rows(s.map, NodeCollision::new(op, params, layout), discs, src, &rows, layout, force, &s.ptr)
             },
+            then,
         );
         self.finish(discs.len());
         stepped
@@ -423,6 +436,12 @@ impl FixedDiscs {
         force: Option<(T, T)>,
     ) {
         self.psm.collide(&self.discs, src, dst, layout, op, force);
+    }
+
+    /// One step of `fluid` with the overlay in the kernel's tasks
+    /// ([`PartiallySaturatedCells::step_fluid_then`]), then `then` on the new populations.
+    pub fn step_fluid<T: Real>(&mut self, fluid: &mut Fluid<T>, then: impl FnOnce(&mut [T])) -> Result<(), Divergence> {
+        self.psm.step_fluid_then(&self.discs, fluid, then)
     }
 
     /// Force and torque on each disc in the last step (lattice units, per unit depth).

@@ -395,13 +395,14 @@ impl<T: Real> Fluid<T> {
     /// source, the rows of the destination it has just written, the layout and the operator)
     /// before the task ends: an overlay that rewrites the nodes of those rows, inside the
     /// step's single fork–join. `beside` prepares `state` (a solid map) while the boundary
-    /// links fill the halo, in a rayon join. The overlay sees plain f_i, as
-    /// [`step_with`](Self::step_with)'s does.
+    /// links fill the halo, in a rayon join; `then` runs on the whole destination after the
+    /// tasks. The overlay sees plain f_i, as [`step_with`](Self::step_with)'s does.
     pub fn step_banded<S: Send + Sync>(
         &mut self,
         state: &mut S,
         beside: impl FnOnce(&mut S) + Send,
         per_band: BandOverlay<'_, S, T>,
+        then: impl FnOnce(&mut [T]),
     ) -> Result<(), Divergence> {
         self.decentre();
         let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
@@ -411,7 +412,7 @@ impl<T: Real> Fluid<T> {
         let hook = |_: &(), src: &[T], rows: BandRows<'_, T>, layout: &Layout, op: &CollisionOperator<T>| {
             per_band(state, src, rows, layout, op)
         };
-        self.advance(Some(&hook), true, |_, _, _, _| {})
+        self.advance(Some(&hook), true, |_, dst, _, _| then(dst))
     }
 
     fn advance(
