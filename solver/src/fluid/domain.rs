@@ -405,14 +405,18 @@ impl<T: Real> Fluid<T> {
         then: impl FnOnce(&mut [T]),
     ) -> Result<(), Divergence> {
         self.decentre();
-        let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
-        let (links, src, layout, scale) = (&self.links, &mut self.src, &self.layout, self.inflow_scale);
-        rayon::join(|| beside(state), || links.apply(src, layout, scale, force));
+        rayon::join(|| beside(state), || self.fill_halo());
         let state = &*state;
         let hook = |_: &(), src: &[T], rows: BandRows<'_, T>, layout: &Layout, op: &CollisionOperator<T>| {
             per_band(state, src, rows, layout, op)
         };
         self.advance(Some(&hook), true, |_, dst, _, _| then(dst))
+    }
+
+    /// The boundary links into the source buffer's halo and solid nodes.
+    fn fill_halo(&mut self) {
+        let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
+        self.links.apply(&mut self.src, &self.layout, self.inflow_scale, force);
     }
 
     fn advance(
@@ -422,8 +426,7 @@ impl<T: Real> Fluid<T> {
         overlay: impl FnOnce(&[T], &mut [T], &Layout, &CollisionOperator<T>),
     ) -> Result<(), Divergence> {
         if !halo_filled {
-            let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));
-            self.links.apply(&mut self.src, &self.layout, self.inflow_scale, force);
+            self.fill_halo();
         }
         let config = KernelConfig::auto::<T>(&self.layout);
         let (src, layout, op) = (&self.src[..], &self.layout, &self.operator);
