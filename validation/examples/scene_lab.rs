@@ -1,11 +1,17 @@
 //! Lab: one coupled scene of the bench against the bare kernel, on a pool of RAYON_NUM_THREADS
-//! threads as `lbdem bench` runs it. usage: scene_lab settling-paper|dkt-paper ROUNDS
+//! threads as `lbdem bench` runs it. usage: scene_lab settling-paper|dkt-paper|SCENE.json ROUNDS
 use validation::bench::probe::{round_robin, BareKernelProbe, Probe, SceneProbe};
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let name = a.get(1).map(String::as_str).unwrap_or("settling-paper");
     let rounds: usize = a.get(2).and_then(|v| v.parse().ok()).unwrap_or(5);
-    let spec = validation::bench::coupled::scene(name);
+    // A path to a scene file (e.g. one a case wrote into its report) or a bench scene's name.
+    let spec = if name.ends_with(".json") {
+        let text = std::fs::read_to_string(name).expect("a readable scene file");
+        solver::scene::Scene::from_json(&text).expect("a valid scene")
+    } else {
+        validation::bench::coupled::scene(name)
+    };
     let [nx, ny] = spec.lattice.nodes;
     let pool = rayon::ThreadPoolBuilder::new().build().expect("a pool");
     let mut bare = BareKernelProbe::<f64>::rectangle(nx, ny, spec.fluid.tau.unwrap_or(0.6), false, &pool, 0.3);

@@ -32,6 +32,7 @@
 pub use super::options::{SolidCollision, Weighting};
 use super::psm_nodes::{NodeCollision, Runs};
 pub use super::solid_map::{CoveredCell, SolidMap};
+use crate::fluid::band_rows::Pulled;
 use crate::fluid::{BandRows, CollisionOperator, Divergence, Fluid, Layout};
 use crate::real::Real;
 use rayon::prelude::*;
@@ -230,8 +231,9 @@ impl PartiallySaturatedCells {
     ) {
         self.begin();
         let whole = BandRows::whole(dst, layout);
+        let pulled = Pulled::whole(src, layout);
         let (map, parts) = (&self.map, PartsPtr::new(&mut self.parts));
-        let node = || NodeCollision::new(op, self.params, layout);
+        let node = || NodeCollision::new(op, self.params);
         if map.groups().len() > 2 * NODES_PER_TASK {
             // Bands of whole rows holding about NODES_PER_TASK covered nodes each.
             let (mut bands, mut rest, mut count) = (Vec::new(), whole, 0);
@@ -244,9 +246,11 @@ impl PartiallySaturatedCells {
                 }
             }
             bands.push(rest);
-            bands.into_par_iter().for_each(|rows| collide_rows(map, node(), discs, src, &rows, layout, force, &parts));
+            bands
+                .into_par_iter()
+                .for_each(|rows| collide_rows(map, node(), discs, pulled.within(rows.rows()), &rows, force, &parts));
         } else {
-            collide_rows(map, node(), discs, src, &whole, layout, force, &parts);
+            collide_rows(map, node(), discs, pulled, &whole, force, &parts);
         }
         self.finish(discs.len());
     }
@@ -279,8 +283,8 @@ impl PartiallySaturatedCells {
                 s.parts.resize(s.map.cells().len(), [0.0; 4]);
                 s.ptr = PartsPtr::new(s.parts);
             },
-            &|s, src, rows, layout, op| {
-                collide_rows(s.map, NodeCollision::new(op, params, layout), discs, src, &rows, layout, force, &s.ptr)
+            &|s, src, rows, _, op| {
+                collide_rows(s.map, NodeCollision::new(op, params), discs, src, &rows, force, &s.ptr)
             },
             then,
         );
@@ -379,14 +383,13 @@ fn collide_rows<T: Real>(
     map: &SolidMap,
     node: NodeCollision,
     discs: &[SolidDisc],
-    src: &[T],
+    src: Pulled<'_, T>,
     rows: &BandRows<'_, T>,
-    layout: &Layout,
     force: Option<(T, T)>,
     parts: &PartsPtr,
 ) {
     let (cells, groups) = (map.cells(), map.groups());
-    let job = Runs { node, groups, cells, discs, src, dst: rows, layout, force };
+    let job = Runs { node, groups, cells, discs, src: &src, dst: rows, force };
     for &[g0, g1] in map.runs_in_rows(rows.rows()) {
         // SAFETY: a run's cells belong to its nodes, which lie in one row; each row is held by
         // one `BandRows`, so no two tasks take overlapping parts.

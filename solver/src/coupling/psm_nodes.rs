@@ -8,11 +8,12 @@
 use super::options::SolidCollision;
 use super::psm::{weighting, PsmParams, SolidDisc};
 use super::solid_map::CoveredCell;
+use crate::fluid::band_rows::Pulled;
 use crate::fluid::collision::velocity_momentum;
 use crate::fluid::lanes::{self, moments_stored, Lanes, Pack};
 #[cfg(target_arch = "x86_64")]
 use crate::fluid::stream_collide::Isa;
-use crate::fluid::{BandRows, Layout};
+use crate::fluid::BandRows;
 use crate::lattice::{E, OPP, Q, W as WEIGHTS};
 use crate::real::Real;
 
@@ -88,11 +89,11 @@ pub(super) struct Runs<'a, T> {
     pub(super) groups: &'a [usize],
     pub(super) cells: &'a [CoveredCell],
     pub(super) discs: &'a [SolidDisc],
-    pub(super) src: &'a [T],
+    /// What the rows pulled from the source.
+    pub(super) src: &'a Pulled<'a, T>,
     /// The rows of the destination being rewritten: the kernel's collision in, the PSM
     /// collision out.
     pub(super) dst: &'a BandRows<'a, T>,
-    pub(super) layout: &'a Layout,
     pub(super) force: Option<(T, T)>,
 }
 
@@ -160,7 +161,7 @@ impl<T: Real> Runs<'_, T> {
         let node = self.cells[a].node;
         let fluid: [T; Q] = std::array::from_fn(|i| self.dst.read::<1>(i, node)[0]);
         let p = &mut parts[a - base..b - base];
-        let out = self.node.collide(&self.cells[a..b], self.discs, self.src, fluid, self.layout, self.force, p);
+        let out = self.node.collide(&self.cells[a..b], self.discs, self.src, fluid, self.force, p);
         for (i, v) in out.into_iter().enumerate() {
             self.dst.write::<1>(i, node, [T::from_f64(v)]);
         }
@@ -188,7 +189,7 @@ impl<T: Real> Runs<'_, T> {
         }
         let mut fluid = [Pack([T::ZERO; W]); Q];
         lanes::each_population!(i => fluid[i] = Pack(self.dst.read::<W>(i, node)));
-        let out = self.node.collide_pack(cells, Pack(b), self.discs, self.src, fluid, self.layout, self.force, {
+        let out = self.node.collide_pack(cells, Pack(b), self.discs, self.src, fluid, self.force, {
             &mut parts[a - base..a - base + W]
         });
         for (i, v) in out.into_iter().enumerate() {
@@ -202,18 +203,12 @@ impl<T: Real> Runs<'_, T> {
 pub(super) struct NodeCollision {
     pub(super) tau: f64,
     pub(super) params: PsmParams,
-    /// Plane-index offset of the node each population streams from.
-    pub(super) offsets: [isize; Q],
 }
 
 impl NodeCollision {
-    /// The collision for operator `op` on `layout`.
-    pub(super) fn new<T: Real>(op: &crate::fluid::CollisionOperator<T>, params: PsmParams, layout: &Layout) -> Self {
-        Self {
-            tau: super::psm::relaxation_time(op),
-            params,
-            offsets: std::array::from_fn(|i| -(E[i][0] as isize + E[i][1] as isize * layout.sx() as isize)),
-        }
+    /// The collision for operator `op`.
+    pub(super) fn new<T: Real>(op: &crate::fluid::CollisionOperator<T>, params: PsmParams) -> Self {
+        Self { tau: super::psm::relaxation_time(op), params }
     }
 
     /// B of cell `k` of the node's `group` (one cell per disc covering it): B of the summed
@@ -232,9 +227,8 @@ impl NodeCollision {
 
     /// Population `i` pulled into the `W` nodes from `node` on.
     #[inline(always)]
-    fn pull<T: Real, const W: usize>(&self, src: &[T], layout: &Layout, i: usize, node: usize) -> Pack<T, W> {
-        let from = layout.at(i, (node as isize + self.offsets[i]) as usize);
-        Pack(src[from..from + W].try_into().expect("W populations"))
+    fn pull<T: Real, const W: usize>(&self, src: &Pulled<'_, T>, i: usize, node: usize) -> Pack<T, W> {
+        Pack(src.pull::<W>(i, node))
     }
 
     /// The new populations of the node of `group` (its cells, one per disc covering it) from
@@ -246,14 +240,13 @@ impl NodeCollision {
         &self,
         group: &[CoveredCell],
         discs: &[SolidDisc],
-        src: &[T],
+        src: &Pulled<'_, T>,
         fluid: [T; Q],
-        layout: &Layout,
         force: Option<(T, T)>,
         parts: &mut [[f64; 4]],
     ) -> [f64; Q] {
         let node = group[0].node;
-        let f: [T; Q] = std::array::from_fn(|i| self.pull::<T, 1>(src, layout, i, node).0[0]);
+        let f: [T; Q] = std::array::from_fn(|i| self.pull::<T, 1>(src, i, node).0[0]);
         let (rho, ux, uy) = macroscopic::<T, T>(&f, force);
         let (rho, ux, uy) = (rho.to_f64(), ux.to_f64(), uy.to_f64());
         let ff: [f64; Q] = std::array::from_fn(|i| f[i].to_f64());
@@ -285,15 +278,14 @@ impl NodeCollision {
         cells: &[CoveredCell; W],
         b: Pack<f64, W>,
         discs: &[SolidDisc],
-        src: &[T],
+        src: &Pulled<'_, T>,
         fluid: [Pack<T, W>; Q],
-        layout: &Layout,
         force: Option<(T, T)>,
         parts: &mut [[f64; 4]],
     ) -> [Pack<f64, W>; Q] {
         let node = cells[0].node;
         let mut f = [Pack([T::ZERO; W]); Q];
-        lanes::each_population!(i => f[i] = self.pull::<T, W>(src, layout, i, node));
+        lanes::each_population!(i => f[i] = self.pull::<T, W>(src, i, node));
         let (rho, ux, uy) = macroscopic::<T, Pack<T, W>>(&f, force);
         let (rho, ux, uy) = (widen(rho), widen(ux), widen(uy));
         let (mut ff, mut cc) = ([Pack([0.0; W]); Q], [Pack([0.0; W]); Q]);
@@ -320,6 +312,7 @@ mod tests {
     use super::*;
     use crate::coupling::solid_map::SolidMap;
     use crate::fluid::CollisionOperator;
+    use crate::fluid::Layout;
 
     #[derive(Clone, Copy, Debug)]
     enum Path {
@@ -346,14 +339,14 @@ mod tests {
         let mut dst: Vec<T> = (0..layout.len()).map(|k| T::from_f64(0.11 + 0.01 * (k as f64 * 0.377).cos())).collect();
         let mut parts = vec![[0.0; 4]; map.cells().len()];
         let rows = BandRows::whole(&mut dst, &layout);
+        let pulled = Pulled::whole(&src, &layout);
         let job = Runs {
-            node: NodeCollision::new(op, params, &layout),
+            node: NodeCollision::new(op, params),
             groups: map.groups(),
             cells: map.cells(),
             discs,
-            src: &src,
+            src: &pulled,
             dst: &rows,
-            layout: &layout,
             force,
         };
         let nodes = map.groups().len() - 1;

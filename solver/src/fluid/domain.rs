@@ -1,13 +1,14 @@
 //! `Fluid`: the populations of one domain, its operator, body force and boundary links, and the
 //! step that ties them together.
 
-use super::band_rows::BandRows;
+use super::band_rows::{BandRows, Pulled, Source};
 use super::boundary::{build_links, Link, Sides};
 use super::collision::CollisionOperator;
 use super::layout::Layout;
 use super::link_plan::LinkPlan;
+use super::link_rows::RowCopies;
 use super::pages;
-use super::stream_collide::{stream_collide_banded, stream_collide_stored, KernelConfig};
+use super::stream_collide::{stream_collide_banded, KernelConfig};
 use crate::lattice::{equilibrium, moments, CS2, Q, W};
 use crate::real::Real;
 
@@ -37,8 +38,10 @@ impl std::fmt::Display for Divergence {
 impl std::error::Error for Divergence {}
 
 /// An overlay run by each task of the kernel on the rows of the destination it has just
-/// written: (its state, the source, those rows, the layout, the operator).
-pub type BandOverlay<'h, S, T> = &'h (dyn Fn(&S, &[T], BandRows<'_, T>, &Layout, &CollisionOperator<T>) + Sync);
+/// written: (its state, what those rows pulled from the source, those rows, the layout, the
+/// operator).
+pub type BandOverlay<'h, S, T> =
+    &'h (dyn Fn(&S, Pulled<'_, T>, BandRows<'_, T>, &Layout, &CollisionOperator<T>) + Sync);
 
 /// A D2Q9 fluid on an `nx × ny` lattice (lattice units throughout).
 pub struct Fluid<T: Real> {
@@ -49,6 +52,8 @@ pub struct Fluid<T: Real> {
     operator: CollisionOperator<T>,
     force: Option<[T; 2]>,
     links: LinkPlan<T>,
+    /// The links by reader row when they are plain copies: the kernel's tasks fill them.
+    row_links: Option<RowCopies>,
     solid: Option<Vec<bool>>,
     solid_nodes: Vec<usize>,
     inflow_scale: T,
@@ -70,6 +75,7 @@ impl<T: Real> Fluid<T> {
     ) -> Self {
         let layout = Layout::new(nx, ny);
         let links = LinkPlan::new(build_links(&layout, sides, solid.as_deref()));
+        let row_links = links.by_rows(&layout);
         let solid_nodes = solid
             .as_ref()
             .map(|m| {
@@ -85,6 +91,7 @@ impl<T: Real> Fluid<T> {
             operator,
             force: force.map(|f| [T::from_f64(f[0]), T::from_f64(f[1])]),
             links,
+            row_links,
             solid,
             solid_nodes,
             inflow_scale: T::ONE,
@@ -111,6 +118,7 @@ impl<T: Real> Fluid<T> {
         let replaced: std::collections::HashSet<usize> = links.iter().map(|l| l.to).collect();
         let rest = fluid.links.links().iter().copied().filter(|l| !replaced.contains(&l.to));
         fluid.links = LinkPlan::new(links.into_iter().chain(rest).collect());
+        fluid.row_links = fluid.links.by_rows(&fluid.layout);
         fluid
     }
 
@@ -181,7 +189,7 @@ impl<T: Real> Fluid<T> {
             vec_bytes(&self.src) + vec_bytes(&self.dst),
             self.solid.as_ref().map(vec_bytes).unwrap_or(0),
             vec_bytes(&self.solid_nodes),
-            self.links.heap_bytes(),
+            self.links.heap_bytes() + self.row_links.as_ref().map(RowCopies::heap_bytes).unwrap_or(0),
         ]
     }
 
@@ -405,12 +413,18 @@ impl<T: Real> Fluid<T> {
         then: impl FnOnce(&mut [T]),
     ) -> Result<(), Divergence> {
         self.decentre();
-        rayon::join(|| beside(state), || self.fill_halo());
+        // Links the kernel's tasks fill leave `beside` alone before the fork–join.
+        let halo_filled = self.row_links.is_none();
+        if halo_filled {
+            rayon::join(|| beside(state), || self.fill_halo());
+        } else {
+            beside(state);
+        }
         let state = &*state;
-        let hook = |_: &(), src: &[T], rows: BandRows<'_, T>, layout: &Layout, op: &CollisionOperator<T>| {
+        let hook = |_: &(), src: Pulled<'_, T>, rows: BandRows<'_, T>, layout: &Layout, op: &CollisionOperator<T>| {
             per_band(state, src, rows, layout, op)
         };
-        self.advance(Some(&hook), true, |_, dst, _, _| then(dst))
+        self.advance(Some(&hook), halo_filled, |_, dst, _, _| then(dst))
     }
 
     /// The boundary links into the source buffer's halo and solid nodes.
@@ -425,15 +439,21 @@ impl<T: Real> Fluid<T> {
         halo_filled: bool,
         overlay: impl FnOnce(&[T], &mut [T], &Layout, &CollisionOperator<T>),
     ) -> Result<(), Divergence> {
-        if !halo_filled {
+        // Plain copies are filled by the kernel's tasks, each for the rows it computes.
+        let by_rows = !halo_filled && self.row_links.is_some();
+        if !halo_filled && !by_rows {
             self.fill_halo();
         }
         let config = KernelConfig::auto::<T>(&self.layout);
-        let (src, layout, op) = (&self.src[..], &self.layout, &self.operator);
+        let src = match (by_rows, self.row_links.as_ref()) {
+            (true, Some(links)) => Source::filled_by_rows(&mut self.src, links),
+            _ => Source::ready(&self.src),
+        };
+        let (layout, op) = (&self.layout, &self.operator);
         let bad = match per_band {
-            None => stream_collide_stored(src, &mut self.dst, layout, op, self.force, self.centred, config),
+            None => T::stream_collide_op(src, &mut self.dst, layout, op, self.force, self.centred, config, None),
             Some(hook) => {
-                let after = |rows: BandRows<'_, T>| hook(&(), src, rows, layout, op);
+                let after = |pulled: Pulled<'_, T>, rows: BandRows<'_, T>| hook(&(), pulled, rows, layout, op);
                 stream_collide_banded(src, &mut self.dst, layout, op, self.force, self.centred, config, &after)
             }
         };

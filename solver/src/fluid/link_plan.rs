@@ -12,6 +12,7 @@
 
 use super::boundary::{apply_rules, outflow_shift, Link, LinkRule, OutflowNodes};
 use super::layout::Layout;
+use super::link_rows::{RowCopies, Run};
 use crate::real::Real;
 
 /// One step of a plan.
@@ -87,6 +88,23 @@ impl<T: Real> LinkPlan<T> {
 
     pub fn links(&self) -> &[Link<T>] {
         &self.links
+    }
+
+    /// The plan grouped by the interior row that reads each target, for filling it band by
+    /// band inside the kernel's tasks; `None` unless every link is a plain copy that can be
+    /// applied in any order (no outflow, inflow, moving or curved wall rule).
+    pub(crate) fn by_rows(&self, layout: &Layout) -> Option<RowCopies> {
+        let runs: Option<Vec<Run>> = self
+            .steps
+            .iter()
+            .map(|s| match *s {
+                Step::Copy { to, from, len, to_stride, from_stride } => {
+                    Some(Run { to, from, len, to_stride, from_stride })
+                }
+                Step::Rules { .. } => None,
+            })
+            .collect();
+        RowCopies::new(&runs?, layout)
     }
 
     /// Fills the links into `f` (see [`apply_links`] for `inflow_scale` and `force`).
@@ -233,6 +251,8 @@ mod tests {
         let rules: usize =
             plan.steps.iter().map(|s| if let Step::Rules { start, end } = s { end - start } else { 0 }).sum();
         assert!(rules < 20, "{rules} of {} links applied one by one", links.len());
+        // Some copies read others' targets: their order matters, so no task fills them alone.
+        assert!(plan.by_rows(&layout).is_none());
     }
 
     #[test]

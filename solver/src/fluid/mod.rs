@@ -13,6 +13,7 @@ pub mod kbc;
 pub mod lanes;
 pub mod layout;
 pub mod link_plan;
+mod link_rows;
 pub mod momentum_exchange;
 pub mod obstacle;
 pub mod pages;

@@ -28,7 +28,7 @@
 //!   spill slots beyond 16 bytes only in a frame it realigns anyway, so a spill could straddle a
 //!   cache line depending on the caller's stack depth (up to 5× slower from some call sites).
 
-use super::band_rows::{AfterBand, BandRows};
+use super::band_rows::{AfterBand, BandRows, Pulled, Source};
 use super::collision::Collide;
 use super::lanes::{each_population, Pack};
 use super::layout::Layout;
@@ -182,7 +182,7 @@ type Band<T, C> = unsafe fn(&Kernel<T>, &C, bool, bool, Isa, bool, std::ops::Ran
 /// If a buffer is shorter than `layout.len()` or `config.isa` is not available on this CPU.
 #[allow(clippy::too_many_arguments)]
 fn stream_collide_typed<T: Real, C: Collide<T>>(
-    src: &[T],
+    src: Source<'_, T>,
     dst: &mut [T],
     layout: &Layout,
     op: &C,
@@ -205,7 +205,7 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
         && matches!(std::mem::size_of::<T>(), 4 | 8);
     let [fx, fy] = force.unwrap_or([T::ZERO; 2]);
     let kernel = Kernel {
-        src: SharedPtr(src.as_ptr() as *mut T),
+        src: SharedPtr(src.ptr()),
         dst: SharedPtr(dst.as_mut_ptr()),
         layout: *layout,
         offsets,
@@ -218,14 +218,18 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
     let tasks = layout.ny().div_ceil(chunk);
     (0..tasks).into_par_iter().for_each(|t| {
         let rows = t * chunk..((t + 1) * chunk).min(layout.ny());
+        // SAFETY: the buffer holds the layout (asserted), and this task alone pulls these rows.
+        unsafe { src.fill_rows(rows.clone()) };
         // SAFETY: see `Kernel::band`: tasks write disjoint row ranges of dst within 0..ny, the
         // ISA was checked and `nt` decided above, and `band` is one of `entry`'s functions.
         if let Some(y) = unsafe { band(&kernel, op, force.is_some(), centred, config.isa, nt, rows.clone()) } {
             bad_row.fetch_min(y, Ordering::Relaxed);
         }
         if let Some(after) = after {
-            // SAFETY: dst holds the layout's planes, and this task alone owns these rows.
-            after(unsafe { BandRows::from_raw(kernel.dst.0, layout, rows) });
+            // SAFETY: both buffers hold the layout's planes; this task alone owns these rows of
+            // dst, and alone wrote (above) what they pull from src.
+            let pulled = unsafe { Pulled::from_raw(kernel.src.0, layout, rows.clone()) };
+            after(pulled, unsafe { BandRows::from_raw(kernel.dst.0, layout, rows) });
         }
     });
     let r = bad_row.load(Ordering::Relaxed);

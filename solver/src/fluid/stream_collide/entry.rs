@@ -16,7 +16,7 @@
 //! type's module, and a direct call from the rayon closure would copy them into rayon's units.
 
 use super::{stream_collide_typed, Isa, Kernel, KernelConfig};
-use crate::fluid::band_rows::AfterBand;
+use crate::fluid::band_rows::{AfterBand, Source};
 use crate::fluid::collision::{Bgk, CollisionOperator, Mrt, Trt};
 use crate::fluid::kbc::Kbc;
 use crate::fluid::layout::Layout;
@@ -53,7 +53,7 @@ pub fn stream_collide_with<T: Real>(
     force: Option<[T; 2]>,
     config: KernelConfig,
 ) -> Option<usize> {
-    T::stream_collide_op(src, dst, layout, op, force, false, config, None)
+    T::stream_collide_op(Source::ready(src), dst, layout, op, force, false, config, None)
 }
 
 /// [`stream_collide_with`] on populations in the stored form: zero-centred (f_i − w_i in both
@@ -70,18 +70,20 @@ pub fn stream_collide_stored<T: Real>(
     centred: bool,
     config: KernelConfig,
 ) -> Option<usize> {
-    T::stream_collide_op(src, dst, layout, op, force, centred, config, None)
+    T::stream_collide_op(Source::ready(src), dst, layout, op, force, centred, config, None)
 }
 
-/// [`stream_collide_stored`], and `after` run by each rayon task on the rows of `dst` it has
-/// just written, before the task ends: an overlay that rewrites a few nodes (partially
-/// saturated cells) does so while its rows are in the cache, inside the step's one fork–join.
+/// [`stream_collide_stored`] from `src` (whose links the tasks may fill, each for its rows,
+/// before computing them), and `after` run by each rayon task on the rows of `dst` it has
+/// just written and what they pulled, before the task ends: an overlay that rewrites a few
+/// nodes (partially saturated cells) does so while its rows are in the cache, inside the
+/// step's one fork–join.
 ///
 /// # Panics
 /// As [`stream_collide_with`].
 #[allow(clippy::too_many_arguments)]
 pub fn stream_collide_banded<T: Real>(
-    src: &[T],
+    src: Source<'_, T>,
     dst: &mut [T],
     layout: &Layout,
     op: &CollisionOperator<T>,
@@ -99,7 +101,7 @@ pub trait KernelPrecision: Sized {
     /// [`stream_collide_banded`]; call that or [`stream_collide_stored`] instead.
     #[allow(clippy::too_many_arguments)]
     fn stream_collide_op(
-        src: &[Self],
+        src: Source<'_, Self>,
         dst: &mut [Self],
         layout: &Layout,
         op: &CollisionOperator<Self>,
@@ -158,7 +160,7 @@ macro_rules! kernel_precision {
             // Never inlined: an inlinable body would be compiled again in the calling crate.
             #[inline(never)]
             fn stream_collide_op(
-                src: &[Self],
+                src: Source<'_, Self>,
                 dst: &mut [Self],
                 layout: &Layout,
                 op: &CollisionOperator<Self>,
