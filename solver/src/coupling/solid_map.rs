@@ -51,10 +51,17 @@ struct DiscCells {
     /// Bounding box [x_lo, x_hi, y_lo, y_hi] (inclusive cell ranges); `None` without a radius.
     bounds: Option<[i64; 4]>,
     cells: Vec<CoveredCell>,
+    /// Scratch: the upper rows of a box split between two threads.
+    upper: Vec<CoveredCell>,
 }
 
 /// Discs per rayon task of the update (below it the update stays on the calling thread).
 const DISCS_PER_TASK: usize = 8;
+
+/// Cells of a bounding box from which a disc updated alone splits its rows between two rayon
+/// tasks: with one or two discs (a settling disc of 20 cells has a 441-cell box) the map update
+/// is the only serial phase of a coupled step left before the kernel's fork–join.
+const SPLIT_BOX_CELLS: i64 = 256;
 
 /// The solid map: every cell with ε > 0, grouped by node (sorted by node index, then disc).
 #[derive(Clone, Debug, Default)]
@@ -112,17 +119,18 @@ impl SolidMap {
             self.per_disc.resize_with(discs.len(), DiscCells::default);
             self.grid = Some(grid);
         }
+        let many = discs.len() >= 2 * DISCS_PER_TASK;
         let refresh = |(k, entry): (usize, &mut DiscCells)| {
             let d = &discs[k];
             let key = [d.center[0].to_bits(), d.center[1].to_bits(), d.radius.to_bits()];
             let moved = entry.key != Some(key);
             if moved {
                 entry.key = Some(key);
-                entry.bounds = disc_cells(k, d, layout, grid, excluded, &mut entry.cells);
+                entry.bounds = disc_cells(k, d, layout, grid, excluded, !many, entry);
             }
             moved
         };
-        let moved = if discs.len() >= 2 * DISCS_PER_TASK {
+        let moved = if many {
             self.per_disc.par_iter_mut().with_min_len(DISCS_PER_TASK).enumerate().map(refresh).filter(|&m| m).count()
         } else {
             self.per_disc.iter_mut().enumerate().map(refresh).filter(|&m| m).count()
@@ -262,7 +270,7 @@ impl SolidMap {
         vec_bytes(&self.cells)
             + vec_bytes(&self.groups)
             + vec_bytes(&self.per_disc)
-            + self.per_disc.iter().map(|e| vec_bytes(&e.cells)).sum::<usize>()
+            + self.per_disc.iter().map(|e| vec_bytes(&e.cells) + vec_bytes(&e.upper)).sum::<usize>()
             + vec_bytes(&self.boxes)
             + vec_bytes(&self.rows)
             + vec_bytes(&self.disc_starts)
@@ -282,30 +290,61 @@ impl SolidMap {
     }
 }
 
-/// The cells of disc `k` into `out` (cleared), rows of its bounding box from the bottom, each
-/// from the left; returns the bounding box (`None` for a radius that is not positive).
+/// The cells of disc `k` into `entry.cells` (cleared), rows of its bounding box from the
+/// bottom, each from the left; returns the bounding box (`None` for a radius that is not
+/// positive). With `split`, a large box's upper rows go to a second rayon task (same cells,
+/// same order).
 fn disc_cells(
     k: usize,
     d: &SolidDisc,
     layout: &Layout,
     grid: Grid,
     excluded: Option<&[bool]>,
-    out: &mut Vec<CoveredCell>,
+    split: bool,
+    entry: &mut DiscCells,
 ) -> Option<[i64; 4]> {
-    out.clear();
+    entry.cells.clear();
     let r = d.radius;
     if r.is_nan() || r <= 0.0 {
         return None;
     }
-    let (nx, ny) = (grid.nx as i64, grid.ny as i64);
     let (x_lo, x_hi) = ((d.center[0] - r).floor() as i64, (d.center[0] + r).floor() as i64);
     let (y_lo, y_hi) = ((d.center[1] - r).floor() as i64, (d.center[1] + r).floor() as i64);
-    for j in y_lo..=y_hi {
+    let rows = |js: std::ops::Range<i64>, out: &mut Vec<CoveredCell>| {
+        disc_rows(k, d, layout, grid, excluded, [x_lo, x_hi], js, out)
+    };
+    let box_cells = (x_hi - x_lo + 1).saturating_mul(y_hi - y_lo + 1);
+    if split && box_cells >= SPLIT_BOX_CELLS && rayon::current_num_threads() > 1 {
+        let mid = y_lo + (y_hi - y_lo + 1) / 2;
+        entry.upper.clear();
+        let (cells, upper) = (&mut entry.cells, &mut entry.upper);
+        rayon::join(|| rows(y_lo..mid, cells), || rows(mid..y_hi + 1, upper));
+        entry.cells.extend_from_slice(&entry.upper);
+    } else {
+        rows(y_lo..y_hi + 1, &mut entry.cells);
+    }
+    Some([x_lo, x_hi, y_lo, y_hi])
+}
+
+/// Appends the cells of disc `k` in box rows `js` (columns `xs[0] ..= xs[1]`) to `out`.
+#[allow(clippy::too_many_arguments)]
+fn disc_rows(
+    k: usize,
+    d: &SolidDisc,
+    layout: &Layout,
+    grid: Grid,
+    excluded: Option<&[bool]>,
+    xs: [i64; 2],
+    js: std::ops::Range<i64>,
+    out: &mut Vec<CoveredCell>,
+) {
+    let (nx, ny) = (grid.nx as i64, grid.ny as i64);
+    for j in js {
         let y = if grid.periodic[1] { j.rem_euclid(ny) } else { j };
         if y < 0 || y >= ny {
             continue;
         }
-        for i in x_lo..=x_hi {
+        for i in xs[0]..=xs[1] {
             let x = if grid.periodic[0] { i.rem_euclid(nx) } else { i };
             if x < 0 || x >= nx {
                 continue;
@@ -314,7 +353,7 @@ fn disc_cells(
             if excluded.map(|m| m[yu * grid.nx + xu]).unwrap_or(false) {
                 continue;
             }
-            let eps = cell_fraction(d.center, r, i as f64, j as f64);
+            let eps = cell_fraction(d.center, d.radius, i as f64, j as f64);
             if eps > 0.0 {
                 out.push(CoveredCell {
                     node: layout.node(x as isize, y as isize),
@@ -327,7 +366,6 @@ fn disc_cells(
             }
         }
     }
-    Some([x_lo, x_hi, y_lo, y_hi])
 }
 
 /// Whether two bounding boxes [x_lo, x_hi, y_lo, y_hi] (inclusive cell ranges) may cover a
@@ -389,5 +427,20 @@ mod tests {
         map.update(&discs, &layout, [false, false], None);
         assert!(map.disc_starts().is_none());
         assert_eq!(map.cells(), SolidMap::build(&discs, &layout, [false, false], None).cells());
+    }
+
+    #[test]
+    fn a_box_split_between_threads_gives_the_same_cells() {
+        // A 25 × 25 box, above the split size, clipped by the south side.
+        let layout = Layout::new(40, 60);
+        let discs = [disc(17.3, 9.6, 12.2)];
+        let build = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a pool");
+            pool.install(|| SolidMap::build(&discs, &layout, [false, false], None))
+        };
+        let (one, two) = (build(1), build(2));
+        assert!(one.cells().len() > 400);
+        assert_eq!(one.cells(), two.cells());
+        assert_eq!(one.groups(), two.groups());
     }
 }
