@@ -256,7 +256,7 @@ impl PartiallySaturatedCells {
     }
 
     /// One step of `fluid` with the map updated for `discs` (as [`update_map`](Self::update_map)
-    /// does, while the boundary links fill the halo) and the overlay of
+    /// does, before the kernel) and the overlay of
     /// [`collide`](Self::collide) run by each task of the kernel on the rows it has just
     /// written: the same populations and loads, without a second pass over the covered nodes
     /// or a second fork–join.

@@ -399,12 +399,13 @@ impl<T: Real> Fluid<T> {
         self.advance(None, false, overlay)
     }
 
-    /// One step in which each rayon task of the kernel runs `per_band` (with `state`, the
-    /// source, the rows of the destination it has just written, the layout and the operator)
-    /// before the task ends: an overlay that rewrites the nodes of those rows, inside the
-    /// step's single fork–join. `beside` prepares `state` (a solid map) while the boundary
-    /// links fill the halo, in a rayon join; `then` runs on the whole destination after the
-    /// tasks. The overlay sees plain f_i, as [`step_with`](Self::step_with)'s does.
+    /// One step in which each rayon task of the kernel runs `per_band` (with `state`, what its
+    /// rows pulled from the source, the rows of the destination it has just written, the
+    /// layout and the operator) before the task ends: an overlay that rewrites the nodes of
+    /// those rows, inside the step's single fork–join. `beside` prepares `state` (a solid map)
+    /// before it, in a rayon join with the boundary links unless the kernel's tasks fill them
+    /// (plain copies); `then` runs on the whole destination after the tasks. The overlay sees
+    /// plain f_i, as [`step_with`](Self::step_with)'s does.
     pub fn step_banded<S: Send + Sync>(
         &mut self,
         state: &mut S,

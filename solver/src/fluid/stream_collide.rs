@@ -1,6 +1,7 @@
 //! The fused pull stream–collide kernel: every interior node gathers f_i from x − e_i in the
 //! source buffer, collides, and writes the destination buffer. Boundaries are not handled here:
-//! their rules fill the source buffer's halo and solid nodes before the kernel runs.
+//! their rules fill the source buffer's halo and solid nodes before the kernel runs, or (plain
+//! copies, [`super::band_rows::Source`]) each task fills those its rows pull before computing them.
 //!
 //! What makes it fast (each point measured against the previous node-by-node kernel):
 //! - Nodes go in blocks of one vector register per population (8 f64 or 16 f32 with AVX-512,
@@ -35,7 +36,7 @@ use super::layout::Layout;
 use crate::lattice::{CS2, E, Q};
 use crate::real::Real;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Bytes of one population written at once by non-temporal stores: a whole cache line
 /// (streaming half lines of the nine planes in turn made the step 3× slower than ordinary
@@ -47,134 +48,20 @@ pub const fn lanes<T>() -> usize {
     BLOCK_BYTES / std::mem::size_of::<T>()
 }
 
-/// Two buffers (source and destination) larger than this are written with non-temporal stores:
-/// below it they likely stay in the last-level cache, where ordinary stores are faster.
-pub const NON_TEMPORAL_MIN_BYTES: usize = 64 << 20;
-
-/// Source lines are prefetched this many cache lines ahead of the block that reads them: with
-/// the hardware prefetchers alone, TRT and KBC ran at about half of BGK's MLUPS on domains
-/// larger than the caches (the bench's prefetch table measures it); 4 to 8 lines did equally
-/// well, 1 too little.
-pub const PREFETCH_LINES: usize = 8;
-
-/// The instruction set a kernel instance is compiled for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Isa {
-    /// Whatever the compilation target guarantees (SSE2 on x86-64).
-    Baseline,
-    /// AVX2 and FMA (x86-64).
-    Avx2,
-    /// AVX-512 F (x86-64).
-    Avx512,
-}
-
-impl Isa {
-    /// Short name ("baseline", "avx2", "avx512").
-    pub fn name(self) -> &'static str {
-        match self {
-            Isa::Baseline => "baseline",
-            Isa::Avx2 => "avx2",
-            Isa::Avx512 => "avx512",
-        }
-    }
-
-    /// Whether the running CPU can execute this instance.
-    pub fn available(self) -> bool {
-        match self {
-            Isa::Baseline => true,
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 => is_x86_feature_detected!("avx512f"),
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => false,
-        }
-    }
-
-    /// The widest instance the running CPU supports (detected once).
-    pub fn detect() -> Isa {
-        static CACHE: AtomicU8 = AtomicU8::new(0);
-        match CACHE.load(Ordering::Relaxed) {
-            1 => Isa::Baseline,
-            2 => Isa::Avx2,
-            3 => Isa::Avx512,
-            _ => {
-                let isa = [Isa::Avx512, Isa::Avx2].into_iter().find(|i| i.available()).unwrap_or(Isa::Baseline);
-                let code = match isa {
-                    Isa::Baseline => 1,
-                    Isa::Avx2 => 2,
-                    Isa::Avx512 => 3,
-                };
-                CACHE.store(code, Ordering::Relaxed);
-                isa
-            }
-        }
-    }
-}
-
-/// How a step writes the destination buffer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Stores {
-    /// Ordinary stores: each destination line is first read into the cache (write-allocate).
-    Cached,
-    /// Non-temporal (streaming) stores on x86-64: whole lines go to memory without being read.
-    NonTemporal,
-}
-
-impl Stores {
-    /// Short name ("cached", "non-temporal").
-    pub fn name(self) -> &'static str {
-        match self {
-            Stores::Cached => "cached",
-            Stores::NonTemporal => "non-temporal",
-        }
-    }
-}
-
-/// The choices a step is run with; [`KernelConfig::auto`] is what [`stream_collide`] uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct KernelConfig {
-    pub isa: Isa,
-    pub stores: Stores,
-    /// Rows per rayon task.
-    pub rows_per_task: usize,
-    /// How far ahead of the block being computed its source lines are prefetched, in cache
-    /// lines of one population (0: none).
-    pub prefetch_lines: usize,
-}
-
-impl KernelConfig {
-    /// The widest instruction set available, non-temporal stores when the two buffers exceed
-    /// [`NON_TEMPORAL_MIN_BYTES`] (and the instance has them), and tasks of about 16 k nodes.
-    pub fn auto<T: Real>(layout: &Layout) -> Self {
-        let isa = Isa::detect();
-        let bytes = 2 * layout.len() * std::mem::size_of::<T>();
-        let stores =
-            if streams::<T>(isa) && bytes > NON_TEMPORAL_MIN_BYTES { Stores::NonTemporal } else { Stores::Cached };
-        Self { isa, stores, rows_per_task: (16_384 / layout.nx().max(1)).clamp(1, 64), prefetch_lines: PREFETCH_LINES }
-    }
-}
-
-/// Whether the `isa` instance for precision `T` writes with non-temporal stores when asked:
-/// x86-64 only, and not the baseline f64 instance (node by node, see `row_by_node`).
-fn streams<T>(isa: Isa) -> bool {
-    cfg!(target_arch = "x86_64") && !(isa == Isa::Baseline && std::mem::size_of::<T>() == 8)
-}
-
 /// A raw pointer shared by the row tasks, which write disjoint rows of the destination.
 #[derive(Clone, Copy)]
 struct SharedPtr<T>(*mut T);
 unsafe impl<T> Send for SharedPtr<T> {}
 unsafe impl<T> Sync for SharedPtr<T> {}
 
-/// A band of rows for one operator type: `band(kernel, op, forced, centred, isa, nt, rows)`
-/// runs `Kernel::band` (same contract) with the instance for the forcing and storage form. A
-/// non-generic function per operator and precision in `entry`, which spreads the instances over
-/// code generation units.
+/// A band of rows for one operator type: `band(kernel, op, forced, centred, isa, nt, rows)` runs
+/// `Kernel::band` (same contract) with the instance for the forcing and storage form; one
+/// function per operator and precision in `entry` spreads the instances over codegen units.
 type Band<T, C> = unsafe fn(&Kernel<T>, &C, bool, bool, Isa, bool, std::ops::Range<usize>) -> Option<usize>;
 
 /// The kernel for one operator type: the buffers and choices checked, rows split over rayon
-/// tasks, each run by `band`, then `after` on its rows. Populations are zero-centred (f_i − w_i)
+/// tasks, each filling the links its rows pull (if `src` asks), run by `band`, then `after`
+/// on its rows. Populations are zero-centred (f_i − w_i)
 /// when `centred` ([`Collide::collide_stored`]); `force` is the uniform body force (lattice
 /// units), `None` leaves the forcing term out.
 ///
@@ -218,18 +105,20 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
     let tasks = layout.ny().div_ceil(chunk);
     (0..tasks).into_par_iter().for_each(|t| {
         let rows = t * chunk..((t + 1) * chunk).min(layout.ny());
-        // SAFETY: the buffer holds the layout (asserted), and this task alone pulls these rows.
+        // SAFETY: the buffers hold the layout (asserted), this task alone pulls these rows from
+        // src and writes them in dst (see `Kernel::band`: the ISA was checked and `nt` decided
+        // above, and `band` is one of `entry`'s functions).
         unsafe { src.fill_rows(rows.clone()) };
-        // SAFETY: see `Kernel::band`: tasks write disjoint row ranges of dst within 0..ny, the
-        // ISA was checked and `nt` decided above, and `band` is one of `entry`'s functions.
+        // SAFETY: as above.
         if let Some(y) = unsafe { band(&kernel, op, force.is_some(), centred, config.isa, nt, rows.clone()) } {
             bad_row.fetch_min(y, Ordering::Relaxed);
         }
         if let Some(after) = after {
-            // SAFETY: both buffers hold the layout's planes; this task alone owns these rows of
-            // dst, and alone wrote (above) what they pull from src.
-            let pulled = unsafe { Pulled::from_raw(kernel.src.0, layout, rows.clone()) };
-            after(pulled, unsafe { BandRows::from_raw(kernel.dst.0, layout, rows) });
+            // SAFETY: as above.
+            let (pulled, rows) = unsafe {
+                (Pulled::from_raw(kernel.src.0, layout, rows.clone()), BandRows::from_raw(kernel.dst.0, layout, rows))
+            };
+            after(pulled, rows);
         }
     });
     let r = bad_row.load(Ordering::Relaxed);
@@ -597,8 +486,11 @@ unsafe fn stream_line<T: Real, const ISA: u8, const L: usize, const W: usize>(
     }
 }
 
+mod config;
 mod entry;
 #[cfg(test)]
 mod tests;
 
+use config::streams;
+pub use config::{Isa, KernelConfig, Stores, NON_TEMPORAL_MIN_BYTES, PREFETCH_LINES};
 pub use entry::{stream_collide, stream_collide_banded, stream_collide_stored, stream_collide_with, KernelPrecision};
