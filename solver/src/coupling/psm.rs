@@ -501,7 +501,9 @@ mod tests {
             let sharing = discs[1].center[0] < 30.0;
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
+                // The reference fills its links serially; the banded step, in the kernel's tasks.
                 let mut after = Fluid::<f64>::new(40, 200, op, &sides, None, force);
+                after.fill_links_serially();
                 let mut banded = Fluid::<f64>::new(40, 200, op, &sides, None, force);
                 let mut a = PartiallySaturatedCells::new(PsmParams::default(), [true, false]);
                 let mut b = a.clone();

@@ -55,6 +55,12 @@ impl<'a, T: Copy> Source<'a, T> {
         self.ptr
     }
 
+    /// Whether the tasks may fill this source's links for a step on `layout`: the links were
+    /// planned for it (or there are none to fill).
+    pub(crate) fn fits(&self, layout: &Layout) -> bool {
+        self.links.is_none_or(|l| l.layout() == layout)
+    }
+
     /// Fills the link targets that rows `rows` pull, if the tasks fill them.
     ///
     /// # Safety
@@ -125,7 +131,12 @@ impl<'a, T: Copy> Pulled<'a, T> {
     #[inline(always)]
     pub fn pull<const W: usize>(&self, i: usize, node: usize) -> [T; W] {
         let (lo, hi) = ((self.rows[0] + 1) * self.sx, (self.rows[1] + 1) * self.sx);
-        assert!(i < Q && node >= lo && node + W <= hi, "node {node} (+{W}) outside rows {:?}", self.rows());
+        // `W <= hi - node`, not `node + W <= hi`: no overflow for any node.
+        assert!(
+            i < Q && node >= lo && node <= hi && W <= hi - node,
+            "node {node} (+{W}) outside rows {:?}",
+            self.rows()
+        );
         // Any node of an interior row pulls from within the nine planes (a node of the halo
         // columns pulls entries no interior node reads, which no link writes).
         let at = (node as isize + self.offsets[i]) as usize;
@@ -190,7 +201,7 @@ impl<'a, T: Copy> BandRows<'a, T> {
     #[inline(always)]
     fn index<const W: usize>(&self, i: usize, node: usize) -> usize {
         let (lo, hi) = ((self.rows.start + 1) * self.sx, (self.rows.end + 1) * self.sx);
-        assert!(i < Q && node >= lo && node + W <= hi, "node {node} (+{W}) outside rows {:?}", self.rows);
+        assert!(i < Q && node >= lo && node <= hi && W <= hi - node, "node {node} (+{W}) outside rows {:?}", self.rows);
         i * self.plane + node
     }
 
@@ -228,6 +239,8 @@ mod tests {
         );
         let outside = layout.node(0, 3);
         assert!(std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pulled.pull::<1>(0, outside))).is_err());
+        // A node whose block end would overflow is outside too.
+        assert!(std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pulled.pull::<2>(0, usize::MAX))).is_err());
     }
 
     #[test]

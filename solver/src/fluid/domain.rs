@@ -428,6 +428,13 @@ impl<T: Real> Fluid<T> {
         self.advance(Some(&hook), halo_filled, |_, dst, _, _| then(dst))
     }
 
+    /// Fills every link before the kernel's fork–join from now on (the reference for tests of
+    /// the fill inside the kernel's tasks).
+    #[cfg(test)]
+    pub(crate) fn fill_links_serially(&mut self) {
+        self.row_links = None;
+    }
+
     /// The boundary links into the source buffer's halo and solid nodes.
     fn fill_halo(&mut self) {
         let force = self.force.map(|f| (f[0], f[1])).unwrap_or((T::ZERO, T::ZERO));

@@ -50,6 +50,8 @@ pub(crate) struct RowCopies {
     columns: Vec<Column>,
     /// Every index filled or read is below this.
     bound: usize,
+    /// The layout the reader rows were found for.
+    layout: Layout,
 }
 
 impl RowCopies {
@@ -62,14 +64,17 @@ impl RowCopies {
         let mut bound = 0;
         for r in runs {
             for k in 0..r.len {
-                let (t, s) = r.at(k);
+                // Checked: a run's last index must exist before `at` may compute it.
+                let t = r.to.checked_add(k.checked_mul(r.to_stride)?)?;
+                let s = (r.from as isize).checked_add((k as isize).checked_mul(r.from_stride)?)?;
+                let s = usize::try_from(s).ok()?;
+                if t >= layout.len() || s >= layout.len() {
+                    return None;
+                }
                 targets.push(t);
                 sources.push(s);
                 bound = bound.max(t + 1).max(s + 1);
             }
-        }
-        if bound > layout.len() {
-            return None;
         }
         targets.sort_unstable();
         if targets.windows(2).any(|w| w[0] == w[1]) || sources.iter().any(|s| targets.binary_search(s).is_ok()) {
@@ -104,7 +109,7 @@ impl RowCopies {
             starts[y + 1] += starts[y];
         }
         let rows = singles.into_iter().map(|(_, r)| r).collect();
-        Some(Self { rows, starts, columns, bound })
+        Some(Self { rows, starts, columns, bound, layout: *layout })
     }
 
     /// Fills the targets that interior rows `rows` pull.
@@ -136,6 +141,11 @@ impl RowCopies {
             let first = |y: usize| y.saturating_sub(c.row0).div_ceil(c.step).min(c.run.len);
             copy(&c.run, first(rows.start)..first(rows.end));
         }
+    }
+
+    /// The layout the copies were planned for.
+    pub(crate) fn layout(&self) -> &Layout {
+        &self.layout
     }
 
     /// Every index filled or read is below this.
@@ -173,11 +183,15 @@ mod tests {
 
     #[test]
     fn a_step_filling_its_links_band_by_band_is_bitwise_the_step_after_a_serial_fill() {
-        // 17 × 150 with 4-row tasks: 38 bands, and the corners' diagonal links cross them.
+        // 17 × 150 in tasks of 1, 4 and 150 rows; the corners' diagonal links cross the bands.
         let layout = Layout::new(17, 150);
         let mut solid = vec![false; 17 * 150];
         for k in [40 * 17 + 6, 40 * 17 + 7, 41 * 17 + 6, 3 * 17] {
             solid[k] = true;
+        }
+        // A comb of solid nodes every other row: bounce-back columns read by every second row.
+        for y in (60..120).step_by(2) {
+            solid[y * 17 + 11] = true;
         }
         let upright = Sides { west: SideCondition::Wall, east: SideCondition::Wall, ..Sides::periodic() };
         let walls = Sides {
@@ -186,10 +200,12 @@ mod tests {
             ..Sides::channel(SideCondition::Wall, SideCondition::Wall)
         };
         let op: CollisionOperator<f64> = Bgk::new(0.7).into();
-        let config = KernelConfig { rows_per_task: 4, ..KernelConfig::auto::<f64>(&layout) };
-        for (sides, mask) in [(Sides::periodic(), None), (upright, Some(&solid[..])), (walls, Some(&solid[..]))] {
+        let cases = [(Sides::periodic(), None), (upright, Some(&solid[..])), (walls, Some(&solid[..]))];
+        for ((sides, mask), rows_per_task) in cases.iter().flat_map(|c| [1, 4, 150].map(|r| (c.clone(), r))) {
+            let config = KernelConfig { rows_per_task, ..KernelConfig::auto::<f64>(&layout) };
             let plan = LinkPlan::new(build_links::<f64>(&layout, &sides, mask));
             let rows = plan.by_rows(&layout).expect("plain copies in any order");
+            assert_eq!(rows.columns.iter().any(|c| c.step == 2), mask.is_some(), "the comb's columns");
             let start: Vec<f64> = (0..layout.len()).map(|k| (1.0 + 0.05 * (k as f64 * 0.618).sin()) / 9.0).collect();
             let mut serial = (start.clone(), vec![0.0; layout.len()]);
             plan.apply(&mut serial.0, &layout, 1.0, (0.0, 0.0));

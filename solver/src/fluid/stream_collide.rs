@@ -80,6 +80,7 @@ fn stream_collide_typed<T: Real, C: Collide<T>>(
     after: Option<AfterBand<'_, T>>,
 ) -> Option<usize> {
     assert!(src.len() >= layout.len() && dst.len() >= layout.len(), "buffers shorter than the layout");
+    assert!(src.fits(layout), "links planned for another layout");
     assert!(config.isa.available(), "the {} kernel needs a CPU feature this machine lacks", config.isa.name());
     let mut offsets = [0isize; Q];
     for (i, o) in offsets.iter_mut().enumerate() {
