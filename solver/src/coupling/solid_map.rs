@@ -51,8 +51,16 @@ struct DiscCells {
     /// Bounding box [x_lo, x_hi, y_lo, y_hi] (inclusive cell ranges); `None` without a radius.
     bounds: Option<[i64; 4]>,
     cells: Vec<CoveredCell>,
-    /// Scratch: the upper rows of a box split between two threads.
+    /// The upper rows' cells when the box was split between two threads (then `cells` holds
+    /// the lower rows'): the disc's list is `cells` then `upper`.
     upper: Vec<CoveredCell>,
+}
+
+impl DiscCells {
+    /// The disc's cells in order.
+    fn all(&self) -> impl Iterator<Item = &CoveredCell> {
+        self.cells.iter().chain(&self.upper)
+    }
 }
 
 /// Discs per rayon task of the update (below it the update stays on the calling thread).
@@ -148,13 +156,14 @@ impl SolidMap {
         let wraps_onto_itself =
             self.boxes.iter().any(|b| (0..2).any(|a| periodic[a] && b[2 * a + 1] - b[2 * a] + 1 > n[a]));
         let shared = wraps_onto_itself || boxes_may_share_cells(&mut self.boxes, n, periodic);
-        let total: usize = self.per_disc.iter().map(|e| e.cells.len()).sum();
+        let total: usize = self.per_disc.iter().map(|e| e.cells.len() + e.upper.len()).sum();
         self.cells.clear();
         self.disc_starts.clear();
         if !shared {
             for e in &self.per_disc {
                 self.disc_starts.push(self.cells.len());
                 self.cells.extend_from_slice(&e.cells);
+                self.cells.extend_from_slice(&e.upper);
             }
             self.disc_starts.push(self.cells.len());
         } else {
@@ -215,7 +224,7 @@ impl SolidMap {
     fn sort_by_node(&mut self, total: usize, ny: usize) {
         self.rows.clear();
         self.rows.resize(ny + 1, 0);
-        for c in self.per_disc.iter().flat_map(|e| &e.cells) {
+        for c in self.per_disc.iter().flat_map(DiscCells::all) {
             self.rows[c.y + 1] += 1;
         }
         for y in 0..ny {
@@ -223,7 +232,7 @@ impl SolidMap {
         }
         let filler = CoveredCell { node: 0, x: 0, y: 0, disc: 0, fraction: 0.0, offset: [0.0; 2] };
         self.cells.resize(total, filler);
-        for c in self.per_disc.iter().flat_map(|e| &e.cells) {
+        for c in self.per_disc.iter().flat_map(DiscCells::all) {
             let slot = &mut self.rows[c.y];
             self.cells[*slot] = *c;
             *slot += 1;
@@ -290,10 +299,10 @@ impl SolidMap {
     }
 }
 
-/// The cells of disc `k` into `entry.cells` (cleared), rows of its bounding box from the
-/// bottom, each from the left; returns the bounding box (`None` for a radius that is not
-/// positive). With `split`, a large box's upper rows go to a second rayon task (same cells,
-/// same order).
+/// The cells of disc `k` into `entry` (cleared), rows of its bounding box from the bottom,
+/// each from the left; returns the bounding box (`None` for a radius that is not positive).
+/// With `split`, a large box's upper rows go to a second rayon task, into `entry.upper` (the
+/// same cells in the same order, in two lists of together the same length).
 fn disc_cells(
     k: usize,
     d: &SolidDisc,
@@ -304,6 +313,7 @@ fn disc_cells(
     entry: &mut DiscCells,
 ) -> Option<[i64; 4]> {
     entry.cells.clear();
+    entry.upper.clear();
     let r = d.radius;
     if r.is_nan() || r <= 0.0 {
         return None;
@@ -316,10 +326,8 @@ fn disc_cells(
     let box_cells = (x_hi - x_lo + 1).saturating_mul(y_hi - y_lo + 1);
     if split && box_cells >= SPLIT_BOX_CELLS && rayon::current_num_threads() > 1 {
         let mid = y_lo + (y_hi - y_lo + 1) / 2;
-        entry.upper.clear();
         let (cells, upper) = (&mut entry.cells, &mut entry.upper);
         rayon::join(|| rows(y_lo..mid, cells), || rows(mid..y_hi + 1, upper));
-        entry.cells.extend_from_slice(&entry.upper);
     } else {
         rows(y_lo..y_hi + 1, &mut entry.cells);
     }
