@@ -203,18 +203,27 @@ impl<T: Real> Runs<'_, T> {
 pub(super) struct NodeCollision {
     pub(super) tau: f64,
     pub(super) params: PsmParams,
+    /// B of a node wholly inside one disc (ε = 1), the share of most covered nodes.
+    whole: f64,
 }
 
 impl NodeCollision {
     /// The collision for operator `op`.
     pub(super) fn new<T: Real>(op: &crate::fluid::CollisionOperator<T>, params: PsmParams) -> Self {
-        Self { tau: super::psm::relaxation_time(op), params }
+        let tau = super::psm::relaxation_time(op);
+        Self { tau, params, whole: weighting(params.weighting, 1.0, tau) }
     }
 
     /// B of cell `k` of the node's `group` (one cell per disc covering it): B of the summed
     /// fraction (scaled down to 1 if it exceeds it), shared in proportion to each ε_k.
     #[inline(always)]
     fn share(&self, group: &[CoveredCell], k: usize) -> f64 {
+        // One disc with ε = 1: the sum is 1, the scale 1 and b_total · 1 / 1 = b_total, bitwise.
+        if let [g] = group {
+            if g.fraction == 1.0 {
+                return self.whole;
+            }
+        }
         let sum: f64 = group.iter().map(|g| g.fraction).sum();
         let scale = if sum > 1.0 { 1.0 / sum } else { 1.0 };
         let b_total = weighting(self.params.weighting, (sum * scale).min(1.0), self.tau);

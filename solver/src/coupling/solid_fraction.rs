@@ -31,39 +31,33 @@ pub fn disc_rectangle_area(center: [f64; 2], r: f64, min: [f64; 2], max: [f64; 2
     if x0 >= x1 || y0 >= y1 || y0 >= r || y1 <= -r {
         return 0.0;
     }
-    // Breakpoints inside (x0, x1), sorted.
-    let mut pts = [0.0f64; 6];
-    let mut n = 0;
-    pts[n] = x0;
-    n += 1;
-    for y in [y0, y1] {
-        if y.abs() < r {
+    let crossing = |y: f64| {
+        (y.abs() < r).then(|| {
             let s = (r * r - y * y).sqrt();
-            for p in [-s, s] {
-                if p > x0 && p < x1 {
-                    pts[n] = p;
-                    n += 1;
-                }
-            }
-        }
-    }
-    pts[n] = x1;
-    n += 1;
-    let pts = &mut pts[..n];
-    pts.sort_by(|a, b| a.total_cmp(b));
-    let mut area = 0.0;
-    // P at the last breakpoint it was computed for: the next segment starts there.
-    let mut last: Option<(f64, f64)> = None;
-    let mut p = |x: f64| match last {
-        Some((at, v)) if at.to_bits() == x.to_bits() => v,
-        _ => {
-            let v = primitive(x, r);
-            last = Some((x, v));
-            v
-        }
+            [s, primitive(-s, r), primitive(s, r)]
+        })
     };
-    for w in pts.windows(2) {
-        let (a, b) = (w[0], w[1]);
+    let ends = [(x0, primitive(x0, r)), (x1, primitive(x1, r))];
+    area_between(ends, [y0, y1], [crossing(y0), crossing(y1)], r)
+}
+
+/// A crossing of a cell edge with the circle: s = √(r² − y²), P(−s), P(s).
+type Crossing = [f64; 3];
+
+/// The area of the disc inside [x0, x1] × [y0, y1] (relative to its centre, x clamped to
+/// [−r, r], a non-empty overlap) from x0 and x1 with their primitives P and the crossings of
+/// the two edges (`None` where |y| ≥ r).
+#[inline(always)]
+fn area_between(
+    [(x0, p0), (x1, p1)]: [(f64, f64); 2],
+    [y0, y1]: [f64; 2],
+    crossings: [Option<Crossing>; 2],
+    r: f64,
+) -> f64 {
+    let (pts, ps, n) = breakpoints([(x0, p0), (x1, p1)], crossings);
+    let mut area = 0.0;
+    for k in 0..n - 1 {
+        let (a, b) = (pts[k], pts[k + 1]);
         if b <= a {
             continue;
         }
@@ -76,8 +70,7 @@ pub fn disc_rectangle_area(center: [f64; 2], r: f64, min: [f64; 2], max: [f64; 2
         if upper <= lower {
             continue;
         }
-        let pa = p(a);
-        let circle = p(b) - pa;
+        let circle = ps[k + 1] - ps[k];
         let top = if upper_is_circle { circle } else { y1 * (b - a) };
         let bottom = if lower_is_circle { -circle } else { y0 * (b - a) };
         area += top - bottom;
@@ -90,13 +83,54 @@ pub fn disc_rectangle_area(center: [f64; 2], r: f64, min: [f64; 2], max: [f64; 2
 /// integral.
 #[inline]
 pub fn cell_fraction(center: [f64; 2], r: f64, x: f64, y: f64) -> f64 {
+    whole_or_empty(center, r, x, y)
+        .unwrap_or_else(|| disc_rectangle_area(center, r, [x, y], [x + 1.0, y + 1.0]).clamp(0.0, 1.0))
+}
+
+/// x0, the crossings ±s of the two edges that lie strictly inside (x0, x1), and x1, in the order
+/// of `f64::total_cmp` (−s before s for each s ≥ 0, the larger s outermost), without a sort;
+/// with their primitives P, and how many there are.
+#[inline(always)]
+fn breakpoints([(x0, p0), (x1, p1)]: [(f64, f64); 2], crossings: [Option<Crossing>; 2]) -> ([f64; 6], [f64; 6], usize) {
+    let (small, large) = match crossings {
+        [Some(a), Some(b)] => {
+            if a[0] <= b[0] {
+                (Some(a), Some(b))
+            } else {
+                (Some(b), Some(a))
+            }
+        }
+        [a, b] => (None, a.or(b)),
+    };
+    let (mut pts, mut ps) = ([0.0f64; 6], [0.0f64; 6]);
+    (pts[0], ps[0]) = (x0, p0);
+    let mut n = 1;
+    let inner = [
+        large.map(|c| (-c[0], c[1])),
+        small.map(|c| (-c[0], c[1])),
+        small.map(|c| (c[0], c[2])),
+        large.map(|c| (c[0], c[2])),
+    ];
+    for (q, pq) in inner.into_iter().flatten() {
+        if q > x0 && q < x1 {
+            (pts[n], ps[n]) = (q, pq);
+            n += 1;
+        }
+    }
+    (pts[n], ps[n]) = (x1, p1);
+    (pts, ps, n + 1)
+}
+
+/// 1 for a cell wholly inside the disc, 0 for one wholly outside, `None` for a rim cell.
+#[inline(always)]
+fn whole_or_empty(center: [f64; 2], r: f64, x: f64, y: f64) -> Option<f64> {
     let (dx0, dx1) = (x - center[0], x + 1.0 - center[0]);
     let (dy0, dy1) = (y - center[1], y + 1.0 - center[1]);
     // Farthest corner inside: full cell.
     let fx = dx0.abs().max(dx1.abs());
     let fy = dy0.abs().max(dy1.abs());
     if fx * fx + fy * fy <= r * r {
-        return 1.0;
+        return Some(1.0);
     }
     // Nearest point outside: empty cell.
     let nx = if dx0 > 0.0 {
@@ -113,10 +147,76 @@ pub fn cell_fraction(center: [f64; 2], r: f64, x: f64, y: f64) -> f64 {
     } else {
         0.0
     };
-    if nx * nx + ny * ny >= r * r {
-        return 0.0;
+    (nx * nx + ny * ny >= r * r).then_some(0.0)
+}
+
+/// Edges [`CellEdges`] holds per direction: boxes of up to 47 cells a side (discs of radius up
+/// to about 23 lattice units); larger discs compute each rim cell alone, with the same bits.
+const EDGES: usize = 48;
+
+/// What the rim cells of one disc's bounding box share: P at each column edge (clamped to
+/// [−r, r] from either side) and, for each row edge y, the crossings ±√(r² − y²) with the
+/// circle and their P. Computed once per disc rather than once per cell meeting them (a rim
+/// cell needs three or four values of P, a disc has about as many edges as rim cells), from the
+/// same arguments as [`disc_rectangle_area`], so [`fraction`](Self::fraction) has the bits of
+/// [`cell_fraction`].
+pub(crate) struct CellEdges {
+    center: [f64; 2],
+    r: f64,
+    /// The box's first column and row.
+    i0: i64,
+    j0: i64,
+    /// P((i − c_x) max −r) and P((i − c_x) min r) at column edges i0, i0 + 1, …
+    cols: [[f64; 2]; EDGES],
+    /// (s, P(−s), P(s)) at row edges j0, j0 + 1, … that cross the circle.
+    rows: [Option<Crossing>; EDGES],
+}
+
+impl CellEdges {
+    /// The edges of the cells [i0, i1] × [j0, j1] (inclusive) for a disc of radius `r` > 0;
+    /// `None` for a larger box or a radius that is not positive.
+    pub(crate) fn new(center: [f64; 2], r: f64, [i0, i1]: [i64; 2], [j0, j1]: [i64; 2]) -> Option<Self> {
+        let fits = |a: i64, b: i64| b >= a && b - a + 2 <= EDGES as i64;
+        if r.is_nan() || r <= 0.0 || !fits(i0, i1) || !fits(j0, j1) {
+            return None;
+        }
+        let mut e = CellEdges { center, r, i0, j0, cols: [[0.0; 2]; EDGES], rows: [None; EDGES] };
+        for (k, col) in e.cols.iter_mut().take((i1 - i0 + 2) as usize).enumerate() {
+            let b = (i0 + k as i64) as f64 - center[0];
+            let (lo, hi) = (b.max(-r), b.min(r));
+            let p = primitive(lo, r);
+            *col = [p, if hi.to_bits() == lo.to_bits() { p } else { primitive(hi, r) }];
+        }
+        for (k, row) in e.rows.iter_mut().take((j1 - j0 + 2) as usize).enumerate() {
+            let y = (j0 + k as i64) as f64 - center[1];
+            if y.abs() < r {
+                let s = (r * r - y * y).sqrt();
+                *row = Some([s, primitive(-s, r), primitive(s, r)]);
+            }
+        }
+        Some(e)
     }
-    disc_rectangle_area(center, r, [x, y], [x + 1.0, y + 1.0]).clamp(0.0, 1.0)
+
+    /// [`cell_fraction`] of cell (i, j) of the box, bitwise.
+    #[inline]
+    pub(crate) fn fraction(&self, i: i64, j: i64) -> f64 {
+        let ([cx, cy], r) = (self.center, self.r);
+        let (x, y) = (i as f64, j as f64);
+        if let Some(v) = whole_or_empty(self.center, r, x, y) {
+            return v;
+        }
+        // As `disc_rectangle_area(center, r, [x, y], [x + 1, y + 1])`.
+        let x0 = (x - cx).max(-r);
+        let x1 = (x + 1.0 - cx).min(r);
+        let y0 = y - cy;
+        let y1 = y + 1.0 - cy;
+        if x0 >= x1 || y0 >= y1 || y0 >= r || y1 <= -r {
+            return 0.0;
+        }
+        let (ci, rj) = ((i - self.i0) as usize, (j - self.j0) as usize);
+        let ends = [(x0, self.cols[ci][0]), (x1, self.cols[ci + 1][1])];
+        area_between(ends, [y0, y1], [self.rows[rj], self.rows[rj + 1]], r).clamp(0.0, 1.0)
+    }
 }
 
 /// Area of the disc inside the square [x, x + size]² estimated by adaptive sub-sampling:
@@ -192,5 +292,65 @@ mod tests {
             }
         }
         assert!(worst < 1e-6, "worst difference {worst}");
+    }
+
+    #[test]
+    fn cached_edges_give_the_bits_of_each_cell_alone() {
+        // Centres on and off the lattice's lines, radii below a cell and up to the cache's limit.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut discs = vec![([5.0, 7.0], 3.0), ([5.5, 7.5], 0.5), ([0.0, 0.0], 2.0), ([3.25, -1.75], 0.25)];
+        for _ in 0..200 {
+            discs.push(([40.0 * uniform() - 20.0, 40.0 * uniform() - 20.0], 0.1 + 22.0 * uniform()));
+        }
+        let mut rims = 0;
+        for (c, r) in discs {
+            let (i0, i1) = ((c[0] - r).floor() as i64, (c[0] + r).floor() as i64);
+            let (j0, j1) = ((c[1] - r).floor() as i64, (c[1] + r).floor() as i64);
+            let edges = CellEdges::new(c, r, [i0, i1], [j0, j1]).expect("a box within the cache");
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let alone = cell_fraction(c, r, i as f64, j as f64);
+                    assert_eq!(edges.fraction(i, j).to_bits(), alone.to_bits(), "disc {c:?} r {r}, cell ({i}, {j})");
+                    rims += usize::from(alone > 0.0 && alone < 1.0);
+                }
+            }
+        }
+        assert!(rims > 10_000, "{rims} rim cells");
+        assert!(CellEdges::new([0.0; 2], 30.0, [-30, 29], [-30, 29]).is_none(), "a box beyond the cache");
+    }
+
+    #[test]
+    fn breakpoints_come_in_the_order_of_a_sort() {
+        let v = [-2.5, -1.0, -0.3, -0.0, 0.0, 0.3, 1.0, 2.5];
+        // A stand-in for P, to check that each point keeps its own.
+        let tag = |q: f64| 3.0 * q + 0.5;
+        let crossings = [None, Some(0.0), Some(0.3), Some(1.0), Some(2.5)];
+        for &x0 in &v {
+            for &x1 in &v {
+                for a in crossings {
+                    for b in crossings {
+                        let c = [a, b].map(|s| s.map(|s: f64| [s, tag(-s), tag(s)]));
+                        let (pts, ps, n) = breakpoints([(x0, tag(x0)), (x1, tag(x1))], c);
+                        let mut sorted = vec![];
+                        for s in [a, b].into_iter().flatten() {
+                            sorted.extend([-s, s].into_iter().filter(|&q| q > x0 && q < x1));
+                        }
+                        sorted.sort_by(|p, q| p.total_cmp(q));
+                        // x0 first and x1 last whatever their values, as the area's segments take them.
+                        let inner: Vec<u64> = sorted.iter().map(|q| q.to_bits()).collect();
+                        let got: Vec<u64> = pts[1..n - 1].iter().map(|q| q.to_bits()).collect();
+                        assert_eq!(got, inner, "x0 {x0} x1 {x1} crossings {a:?} {b:?}");
+                        assert_eq!((pts[0].to_bits(), pts[n - 1].to_bits()), (x0.to_bits(), x1.to_bits()));
+                        assert!((0..n).all(|k| ps[k].to_bits() == tag(pts[k]).to_bits()), "P follows its point");
+                    }
+                }
+            }
+        }
     }
 }

@@ -9,7 +9,7 @@
 //! exactly those of a stable sort of the disc-major list, whatever the number of threads.
 
 use super::psm::SolidDisc;
-use super::solid_fraction::cell_fraction;
+use super::solid_fraction::{cell_fraction, CellEdges};
 use crate::fluid::Layout;
 use rayon::prelude::*;
 
@@ -320,8 +320,9 @@ fn disc_cells(
     }
     let (x_lo, x_hi) = ((d.center[0] - r).floor() as i64, (d.center[0] + r).floor() as i64);
     let (y_lo, y_hi) = ((d.center[1] - r).floor() as i64, (d.center[1] + r).floor() as i64);
+    let edges = CellEdges::new(d.center, r, [x_lo, x_hi], [y_lo, y_hi]);
     let rows = |js: std::ops::Range<i64>, out: &mut Vec<CoveredCell>| {
-        disc_rows(k, d, layout, grid, excluded, [x_lo, x_hi], js, out)
+        disc_rows(k, d, layout, grid, excluded, edges.as_ref(), [x_lo, x_hi], js, out)
     };
     let box_cells = (x_hi - x_lo + 1).saturating_mul(y_hi - y_lo + 1);
     if split && box_cells >= SPLIT_BOX_CELLS && rayon::current_num_threads() > 1 {
@@ -334,7 +335,8 @@ fn disc_cells(
     Some([x_lo, x_hi, y_lo, y_hi])
 }
 
-/// Appends the cells of disc `k` in box rows `js` (columns `xs[0] ..= xs[1]`) to `out`.
+/// Appends the cells of disc `k` in box rows `js` (columns `xs[0] ..= xs[1]`) to `out`, their
+/// fractions from the box's shared `edges` where it has them.
 #[allow(clippy::too_many_arguments)]
 fn disc_rows(
     k: usize,
@@ -342,6 +344,7 @@ fn disc_rows(
     layout: &Layout,
     grid: Grid,
     excluded: Option<&[bool]>,
+    edges: Option<&CellEdges>,
     xs: [i64; 2],
     js: std::ops::Range<i64>,
     out: &mut Vec<CoveredCell>,
@@ -361,7 +364,10 @@ fn disc_rows(
             if excluded.map(|m| m[yu * grid.nx + xu]).unwrap_or(false) {
                 continue;
             }
-            let eps = cell_fraction(d.center, d.radius, i as f64, j as f64);
+            let eps = match edges {
+                Some(e) => e.fraction(i, j),
+                None => cell_fraction(d.center, d.radius, i as f64, j as f64),
+            };
             if eps > 0.0 {
                 out.push(CoveredCell {
                     node: layout.node(x as isize, y as isize),
