@@ -187,7 +187,9 @@ impl<T: Real> Trt<T> {
         each_pair!((k, i, j) => {
             let (even, odd) = eq.parts(k);
             let mut de = hp * (even - (f[i] + f[j]));
-            let mut dm = hm * (odd - (f[i] - f[j]));
+            // odd + (f_ī − f_i), not odd − (f_i − f_ī) (the same number): sharing the centred
+            // moments' f_i − f_ī let LLVM's SLP vectoriser blend lanes of different packs.
+            let mut dm = hm * (odd + (f[j] - f[i]));
             if let Some(s) = &src {
                 let (se, so) = s.parts(k);
                 de = de + se;
