@@ -24,21 +24,30 @@ pub fn disc_rectangle_area(center: [f64; 2], r: f64, min: [f64; 2], max: [f64; 2
     if r.is_nan() || r <= 0.0 {
         return 0.0;
     }
-    let x0 = (min[0] - center[0]).max(-r);
-    let x1 = (max[0] - center[0]).min(r);
-    let y0 = min[1] - center[1];
-    let y1 = max[1] - center[1];
-    if x0 >= x1 || y0 >= y1 || y0 >= r || y1 <= -r {
+    let Some(([x0, x1], [y0, y1])) = overlap(center, r, min, max) else {
         return 0.0;
-    }
+    };
+    // P only at crossings inside (x0, x1): `breakpoints` drops the others.
+    let p_inside = |q: f64| if q > x0 && q < x1 { primitive(q, r) } else { f64::NAN };
     let crossing = |y: f64| {
         (y.abs() < r).then(|| {
             let s = (r * r - y * y).sqrt();
-            [s, primitive(-s, r), primitive(s, r)]
+            [s, p_inside(-s), p_inside(s)]
         })
     };
     let ends = [(x0, primitive(x0, r)), (x1, primitive(x1, r))];
     area_between(ends, [y0, y1], [crossing(y0), crossing(y1)], r)
+}
+
+/// The rectangle [`min`, `max`] relative to the centre, x clamped to [−r, r]: ([x0, x1],
+/// [y0, y1]), or `None` where it does not overlap the disc's extent.
+#[inline(always)]
+fn overlap(center: [f64; 2], r: f64, min: [f64; 2], max: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
+    let x0 = (min[0] - center[0]).max(-r);
+    let x1 = (max[0] - center[0]).min(r);
+    let y0 = min[1] - center[1];
+    let y1 = max[1] - center[1];
+    (!(x0 >= x1 || y0 >= y1 || y0 >= r || y1 <= -r)).then_some(([x0, x1], [y0, y1]))
 }
 
 /// A crossing of a cell edge with the circle: s = √(r² − y²), P(−s), P(s).
@@ -200,22 +209,18 @@ impl CellEdges {
     /// [`cell_fraction`] of cell (i, j) of the box, bitwise.
     #[inline]
     pub(crate) fn fraction(&self, i: i64, j: i64) -> f64 {
-        let ([cx, cy], r) = (self.center, self.r);
+        let r = self.r;
         let (x, y) = (i as f64, j as f64);
         if let Some(v) = whole_or_empty(self.center, r, x, y) {
             return v;
         }
         // As `disc_rectangle_area(center, r, [x, y], [x + 1, y + 1])`.
-        let x0 = (x - cx).max(-r);
-        let x1 = (x + 1.0 - cx).min(r);
-        let y0 = y - cy;
-        let y1 = y + 1.0 - cy;
-        if x0 >= x1 || y0 >= y1 || y0 >= r || y1 <= -r {
+        let Some(([x0, x1], ys)) = overlap(self.center, r, [x, y], [x + 1.0, y + 1.0]) else {
             return 0.0;
-        }
+        };
         let (ci, rj) = ((i - self.i0) as usize, (j - self.j0) as usize);
         let ends = [(x0, self.cols[ci][0]), (x1, self.cols[ci + 1][1])];
-        area_between(ends, [y0, y1], [self.rows[rj], self.rows[rj + 1]], r).clamp(0.0, 1.0)
+        area_between(ends, ys, [self.rows[rj], self.rows[rj + 1]], r).clamp(0.0, 1.0)
     }
 }
 
