@@ -9,6 +9,7 @@ pub mod curved;
 pub mod domain;
 mod even_odd;
 pub mod forcing;
+pub mod half_storage;
 pub mod kbc;
 pub mod lanes;
 pub mod layout;

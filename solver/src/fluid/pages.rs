@@ -21,6 +21,13 @@ pub fn zeroed<T: Real>(len: usize) -> Vec<T> {
     buffer
 }
 
+/// [`zeroed`] for 16-bit storage ([`super::half_storage`]).
+pub fn zeroed_u16(len: usize) -> Vec<u16> {
+    let buffer = vec![0u16; len];
+    advise_huge_pages(&buffer);
+    buffer
+}
+
 /// A copy of `values` in a buffer from [`zeroed`].
 pub fn copied<T: Real>(values: &[T]) -> Vec<T> {
     let mut buffer = zeroed(values.len());

@@ -1,7 +1,7 @@
 //! `lbdem bench`: this machine's memory bandwidth and the fluid step's MLUPS, in one run, as
 //! ratios against the bandwidth ceiling.
 //!
-//! D2Q9 moves 9 reads and 9 writes per node update: 144 B in f64 and 72 B in f32 (STREAM's
+//! D2Q9 moves 9 reads and 9 writes per node update: 144 B in f64, 72 B in f32, 36 B in f16 (STREAM's
 //! convention: the write-allocate read of ordinary stores is not counted, neither here nor in
 //! the bandwidth). The ceiling at t threads is the best measured STREAM-like bandwidth at t
 //! threads (copy or triad, ordinary or non-temporal stores, whichever is highest) divided by
@@ -30,6 +30,7 @@ pub mod competitor;
 pub mod coupled;
 pub mod coupling_cost;
 pub mod discs;
+pub mod half;
 pub mod instructions;
 mod output;
 pub mod prefetch;
@@ -47,7 +48,7 @@ use probe::{
 };
 use rayon::ThreadPool;
 use serde::Serialize;
-use solver::fluid::stream_collide::{Isa, KernelConfig};
+use solver::fluid::stream_collide::KernelConfig;
 use solver::fluid::Layout;
 use solver::Real;
 use std::cell::RefCell;
@@ -97,10 +98,10 @@ impl From<ReportError> for BenchError {
 
 /// Bytes per node update in the byte model (9 reads + 9 writes).
 pub fn bytes_per_update(precision: &str) -> f64 {
-    if precision == "f32" {
-        72.0
-    } else {
-        144.0
+    match precision {
+        "f16" => 36.0,
+        "f32" => 72.0,
+        _ => 144.0,
     }
 }
 
@@ -148,34 +149,6 @@ fn pool(threads: usize) -> Result<ThreadPool, BenchError> {
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| BenchError::Probe(e.to_string()))
 }
 
-fn load_average() -> Option<[f64; 3]> {
-    let s = std::fs::read_to_string("/proc/loadavg").ok()?;
-    let v: Vec<f64> = s.split_whitespace().take(3).filter_map(|x| x.parse().ok()).collect();
-    (v.len() == 3).then(|| [v[0], v[1], v[2]])
-}
-
-/// The bracketed choice of `/sys/kernel/mm/transparent_hugepage/enabled`, e.g. "madvise".
-fn huge_page_mode() -> Option<String> {
-    let s = std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled").ok()?;
-    let (_, rest) = s.split_once('[')?;
-    rest.split_once(']').map(|(mode, _)| mode.to_string())
-}
-
-fn machine(threads: usize) -> Machine {
-    let cpu = crate::provenance::cpu_model();
-    let l3_cache =
-        std::fs::read_to_string("/sys/devices/system/cpu/cpu0/cache/index3/size").ok().map(|s| s.trim().to_string());
-    Machine {
-        cpu,
-        threads,
-        isa: Isa::detect().name().to_string(),
-        l3_cache,
-        huge_pages: huge_page_mode(),
-        load_average_before: None,
-        load_average_after: None,
-    }
-}
-
 /// Raw samples of a group, before the ceilings are known.
 struct Timed {
     operator: String,
@@ -207,6 +180,24 @@ fn operator_group<T: Real>(
             labels.push((op, threads));
         }
     }
+    let probes = fluids.iter_mut().map(|f| f as &mut dyn Probe).collect();
+    timed_group(probes, &labels, T::NAME, n, role, pools, streams, s, stream_samples)
+}
+
+/// Samples `probes` (labelled (operator, threads)) round by round, interleaved with `streams`
+/// on each pool if given, whose samples go to `stream_samples`.
+#[allow(clippy::too_many_arguments)]
+fn timed_group(
+    mut probes: Vec<&mut dyn Probe>,
+    labels: &[(&'static str, usize)],
+    precision: &str,
+    n: usize,
+    role: &'static str,
+    pools: &[(usize, &ThreadPool)],
+    streams: Option<&RefCell<StreamArrays>>,
+    s: &Settings,
+    stream_samples: &mut StreamSamples,
+) -> Result<Vec<Timed>, BenchError> {
     let mut stream_probes = Vec::new();
     if let Some(arrays) = streams {
         for op in StreamOp::ALL {
@@ -215,22 +206,17 @@ fn operator_group<T: Real>(
             }
         }
     }
-    let mut probes: Vec<&mut dyn Probe> = Vec::new();
-    for f in fluids.iter_mut() {
-        probes.push(f);
-    }
-    for (_, _, p) in stream_probes.iter_mut() {
-        probes.push(p);
-    }
-    let samples = round_robin(&mut probes, s.warmup, s.rounds)?;
+    let keys: Vec<(&'static str, usize)> = stream_probes.iter().map(|&(k, t, _)| (k, t)).collect();
+    let mut all: Vec<&mut dyn Probe> = probes.iter_mut().map(|p| &mut **p as &mut dyn Probe).collect();
+    all.extend(stream_probes.iter_mut().map(|(_, _, p)| p as &mut dyn Probe));
+    let samples = round_robin(&mut all, s.warmup, s.rounds)?;
     let mut out = Vec::new();
     for (k, v) in samples.into_iter().enumerate() {
         if k < labels.len() {
             let (op, threads) = labels[k];
-            out.push(Timed { operator: op.into(), precision: T::NAME.into(), threads, n, role, samples: v });
+            out.push(Timed { operator: op.into(), precision: precision.into(), threads, n, role, samples: v });
         } else {
-            let (key, threads, _) = &stream_probes[k - labels.len()];
-            let e = stream_samples.entry((key, *threads)).or_default();
+            let e = stream_samples.entry(keys[k - labels.len()]).or_default();
             e.values.extend(v.values);
             e.cpu_share.extend(v.cpu_share);
         }
@@ -311,8 +297,8 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
     let recorder = crate::provenance::Recorder::start_named(if quick { "quick" } else { "default" });
     let s = Settings::new(quick);
     let all = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    let mut machine = machine(all);
-    machine.load_average_before = load_average();
+    let mut machine = results::machine(all);
+    machine.load_average_before = results::load_average();
     let one_pool = pool(1)?;
     let all_pool = pool(all)?;
     let mut pools: Vec<(usize, &ThreadPool)> = vec![(1, &one_pool)];
@@ -342,6 +328,10 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             };
             timed.extend(group);
         }
+    }
+    for (n, role, streams) in [(s.cache_n, "cache-resident", None), (s.memory_n, "memory-bound", Some(&arrays))] {
+        progress(&format!("f16 storage {n}²: BGK, TRT, MRT, KBC on 1 and {all} threads"), &started);
+        timed.extend(half::operator_group(n, role, &pools, streams, &s, &mut stream_samples)?);
     }
     drop(arrays);
     for precision in ["f64", "f32"] {
@@ -407,6 +397,8 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
     }
     progress(&format!("f64 {}²: each operator with and without the software prefetch", s.memory_n), &started);
     let prefetch = prefetch::measure(s.memory_n, &pools, s.rounds.min(9), s.target)?;
+    progress("a shear wave's decay in f64, f32 and f16 storage", &started);
+    let storage_accuracy = half::storage_accuracy(if quick { 32 } else { 64 }, &half::AMPLITUDES)?;
     let coupled = coupled::measure(&pools, s.rounds, 0.5 * s.target, &|m| progress(m, &started))?;
     progress(&format!("coupling cost of {} discs in the DKT domain, {all} thread(s)", coupled::COST_DISCS), &started);
     let part_cost = coupled::disc_cost(&all_pool, if quick { 20 } else { 100 })?;
@@ -471,7 +463,9 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             let ceiling = ceilings.iter().find(|c| c.threads == t.threads).map(|c| c.bandwidth_gbs * 1e3 / bytes);
             let mlups = median(&t.samples.values);
             let layout = Layout::new(t.n, t.n);
-            let config = if t.precision == "f32" {
+            let config = if t.precision == "f16" {
+                half::config(&layout)
+            } else if t.precision == "f32" {
                 KernelConfig::auto::<f32>(&layout)
             } else {
                 KernelConfig::auto::<f64>(&layout)
@@ -507,7 +501,7 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             )
         })
         .unwrap_or_default();
-    machine.load_average_after = load_average();
+    machine.load_average_after = results::load_average();
     let mut report = BenchReport {
         quick,
         provenance: recorder.finish(),
@@ -520,6 +514,7 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
         instructions,
         overheads,
         prefetch,
+        storage_accuracy,
         coupled,
         disc_cost: Some(part_cost),
         cycle_counter,

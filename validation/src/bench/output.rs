@@ -28,7 +28,7 @@ pub fn write(r: &BenchReport, cache_n: usize, memory_n: usize, out: &Path) -> Re
 fn chart(r: &BenchReport) -> LineChart {
     let mut chart =
         LineChart::new("D2Q9 fluid step (BGK, periodic box)", "domain side n (n × n nodes)", "MLUPS").log_x();
-    for p in ["f64", "f32"] {
+    for p in ["f64", "f32", "f16"] {
         let mut threads: Vec<usize> = r.runs.iter().map(|x| x.threads).collect();
         threads.sort_unstable();
         threads.dedup();
@@ -70,7 +70,11 @@ fn chart(r: &BenchReport) -> LineChart {
         let s = if c.threads == 1 { "" } else { "s" };
         chart = chart
             .hline(c.mlups_f64, format!("f64 ceiling, {} thread{s} ({:.1} GB/s ÷ 144 B)", c.threads, c.bandwidth_gbs))
-            .hline(c.mlups_f32, format!("f32 ceiling, {} thread{s} ({:.1} GB/s ÷ 72 B)", c.threads, c.bandwidth_gbs));
+            .hline(c.mlups_f32, format!("f32 ceiling, {} thread{s} ({:.1} GB/s ÷ 72 B)", c.threads, c.bandwidth_gbs))
+            .hline(
+                2.0 * c.mlups_f32,
+                format!("f16 ceiling, {} thread{s} ({:.1} GB/s ÷ 36 B)", c.threads, c.bandwidth_gbs),
+            );
     }
     chart
 }
@@ -108,7 +112,7 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
     s.push_str(&format!(
         "**Memory bandwidth** (GB/s, STREAM-like over 3 × {} MiB arrays, bytes counted without the \
          write-allocate read; `nt` = non-temporal stores). The ceiling of a thread count is the best of \
-         the four, divided by 144 B (f64) or 72 B (f32) per update.\n\n",
+         the four, divided by 144 B (f64), 72 B (f32) or 36 B (f16 storage) per update.\n\n",
         r.bandwidth_array_bytes >> 20
     ));
     s.push_str(
@@ -132,7 +136,8 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
     }
     s.push_str(&format!(
         "\n**Fluid step** (`Fluid::step`, periodic box, τ = 0.8; {cache_n}² is cache-resident, {memory_n}² \
-         memory-bound):\n\n"
+         memory-bound; the f16 rows are the bare kernel with 16-bit storage, populations f − w in \
+         binary16 collided in f32, 36 B per update, periodic halo filled by each task):\n\n"
     ));
     s.push_str(
         "| operator | precision | threads | size | MLUPS | min–max | fraction of ceiling | CPU share | stores |\n",
@@ -205,6 +210,7 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
             fmt(o.cpu_share, 2)
         ));
     }
+    s.push_str(&storage_section(r));
     s.push_str(&prefetch_section(r));
     s.push_str(&coupled_section(r));
     s.push_str("\n**Targets**:\n\n| target | value | criterion | result | note |\n|---|---:|---|---|---|\n");
@@ -217,6 +223,29 @@ fn section(r: &BenchReport, cache_n: usize, memory_n: usize) -> String {
             t.limit,
             if t.passed { "pass" } else { "**FAIL**" },
             t.note
+        ));
+    }
+    s
+}
+
+/// The shear wave's decay per storage precision.
+fn storage_section(r: &BenchReport) -> String {
+    let Some(first) = r.storage_accuracy.first() else {
+        return String::new();
+    };
+    let mut s = format!(
+        "\n**Storage precision against accuracy**: a periodic shear wave u_x = U sin(2πy/n), n = {}, BGK \
+         τ = 0.8, decayed for one viscous time ({} steps); f64 and f32 are `Fluid::step` with zero-centred \
+         storage, f16 the 16-bit kernel. Error of the amplitude against the f64 run (the storage's own \
+         cost) and against the exact decay U e^(−νk²t) (with the lattice's discretisation error, the \
+         same in every precision):\n\n| U | precision | amplitude | error vs f64 | error vs exact |\n\
+         |---:|---|---:|---:|---:|\n",
+        first.n, first.steps
+    );
+    for a in &r.storage_accuracy {
+        s.push_str(&format!(
+            "| {:.0e} | {} | {:.6e} | {:.2e} | {:.2e} |\n",
+            a.amplitude, a.precision, a.measured, a.error_vs_f64, a.error_vs_exact
         ));
     }
     s

@@ -93,7 +93,7 @@ pub fn median(v: &[f64]) -> f64 {
 }
 
 /// Steps per sample so that one sample lasts about `target` seconds.
-fn steps_for(seconds_per_step: f64, target: f64) -> usize {
+pub(super) fn steps_for(seconds_per_step: f64, target: f64) -> usize {
     ((target / seconds_per_step.max(1e-9)).ceil() as usize).clamp(1, 10_000)
 }
 

@@ -118,6 +118,8 @@ pub struct BenchReport {
     pub prefetch: Vec<prefetch::PrefetchRow>,
     /// The coupled scenes against the bare kernel at their size, per pool.
     pub coupled: Vec<coupled::CoupledScene>,
+    /// A shear wave's decay in f64, f32 and 16-bit storage at several amplitudes.
+    pub storage_accuracy: Vec<super::half::StorageAccuracy>,
     /// [`coupled::COST_DISCS`] discs in the DKT domain, part by part, on all threads.
     pub disc_cost: Option<coupling_cost::PartCost>,
     /// Whether instructions per cycle could be counted, and how (or why not).
@@ -143,5 +145,35 @@ impl BenchReport {
     /// Whether every target holds.
     pub fn passed(&self) -> bool {
         self.targets.iter().all(|t| t.passed)
+    }
+}
+
+/// The one-minute, five-minute and fifteen-minute load averages, where Linux tells.
+pub(super) fn load_average() -> Option<[f64; 3]> {
+    let s = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let v: Vec<f64> = s.split_whitespace().take(3).filter_map(|x| x.parse().ok()).collect();
+    (v.len() == 3).then(|| [v[0], v[1], v[2]])
+}
+
+/// The bracketed choice of `/sys/kernel/mm/transparent_hugepage/enabled`, e.g. "madvise".
+fn huge_page_mode() -> Option<String> {
+    let s = std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled").ok()?;
+    let (_, rest) = s.split_once('[')?;
+    rest.split_once(']').map(|(mode, _)| mode.to_string())
+}
+
+/// The machine the bench runs on (load averages filled by the caller).
+pub(super) fn machine(threads: usize) -> Machine {
+    let cpu = crate::provenance::cpu_model();
+    let l3_cache =
+        std::fs::read_to_string("/sys/devices/system/cpu/cpu0/cache/index3/size").ok().map(|s| s.trim().to_string());
+    Machine {
+        cpu,
+        threads,
+        isa: solver::fluid::stream_collide::Isa::detect().name().to_string(),
+        l3_cache,
+        huge_pages: huge_page_mode(),
+        load_average_before: None,
+        load_average_after: None,
     }
 }

@@ -138,6 +138,18 @@ pub fn targets(r: &BenchReport, cache_n: usize, memory_n: usize) -> Vec<Target> 
             basis,
         ));
     }
+    let f16_vs_f32 =
+        |m: &dyn Fn(&str, &str, usize, usize) -> f64| m("bgk", "f16", all, memory_n) / m("bgk", "f32", all, memory_n);
+    out.push(target(
+        format!("f16 BGK, {all} threads, {memory_n}²: fraction of its 36-B ceiling"),
+        frac("bgk", "f16", all, memory_n),
+        0.7,
+        format!(
+            "populations in binary16, collided in f32 (bare kernel); against the f32 run: {:.2}× (fastest samples {:.2}×)",
+            f16_vs_f32(&mlups),
+            f16_vs_f32(&best)
+        ),
+    ));
     out.extend(lbmpy_targets(r, memory_n));
     for op in OPERATORS {
         out.push(target(
@@ -244,7 +256,7 @@ pub mod fixture {
     use std::collections::BTreeMap;
 
     pub fn run(op: &str, p: &str, threads: usize, n: usize, mlups: f64, ceiling_gbs: f64) -> Run {
-        let bytes = if p == "f32" { 72.0 } else { 144.0 };
+        let bytes = crate::bench::bytes_per_update(p);
         Run {
             operator: op.into(),
             precision: p.into(),
@@ -268,8 +280,8 @@ pub mod fixture {
     pub fn report(bw1: f64, bw2: f64) -> BenchReport {
         let mut runs = Vec::new();
         for (t, bw) in [(1, bw1), (2, bw2)] {
-            for p in ["f64", "f32"] {
-                let scale = if p == "f32" { 2.0 } else { 1.0 } * bw * 1e3 / 144.0;
+            for p in ["f64", "f32", "f16"] {
+                let scale = 144.0 / crate::bench::bytes_per_update(p) * bw * 1e3 / 144.0;
                 for (op, k) in [("bgk", 0.9), ("trt", 0.88), ("mrt", 0.85), ("kbc", 0.8)] {
                     runs.push(run(op, p, t, 256, 1.2 * k * scale, bw));
                     runs.push(run(op, p, t, 2048, k * scale, bw));
@@ -302,6 +314,7 @@ pub mod fixture {
             runs,
             instructions: Vec::new(),
             prefetch: Vec::new(),
+            storage_accuracy: Vec::new(),
             coupled: ["settling-paper", "dkt-paper"]
                 .iter()
                 .flat_map(|&scene| {
@@ -383,6 +396,8 @@ mod tests {
         let mrt32 = get(&t, "f32, 2 threads, 2048²: mrt / bgk");
         assert_eq!(mrt32.limit, 0.8);
         assert!(get(&t, "f32 BGK, 2 threads, 2048²: fraction of the ceiling").passed);
+        let f16 = get(&t, "f16 BGK, 2 threads, 2048²: fraction of its 36-B ceiling");
+        assert!((f16.value - 0.9).abs() < 1e-12 && f16.passed && f16.limit == 0.7);
         // Without `--compare lbmpy` the competitor targets say so and do not hold.
         for p in ["f64", "f32"] {
             let l = get(&t, &format!("{p} BGK, 2 threads, 2048²: against lbmpy"));
@@ -398,11 +413,12 @@ mod tests {
         assert!((threads.value - 1.0).abs() < 1e-12 && threads.passed);
         // A missing run fails its target rather than passing it.
         let mut r = report(12.0, 22.0);
-        r.runs.retain(|x| !(x.operator == "trt" && x.precision == "f32"));
+        r.runs.retain(|x| !(x.operator == "trt" && x.precision == "f32") && x.precision != "f16");
         r.coupled.retain(|c| c.scene != "settling-paper");
         r.disc_cost.as_mut().unwrap().overhead_fraction = 1.5;
         let t = targets(&r, 256, 2048);
         assert!(!get(&t, "trt, 2 threads, 2048²: f32 / f64").passed);
+        assert!(!get(&t, "f16 BGK, 2 threads, 2048²").passed);
         let settling = get(&t, "settling-paper, 2 thread(s)");
         assert!(!settling.passed && settling.note == "not measured");
         assert!(!get(&t, "100 discs in the DKT domain").passed);
