@@ -14,18 +14,29 @@ use crate::fluid::lanes::{self, moments_stored, Lanes, Pack};
 #[cfg(target_arch = "x86_64")]
 use crate::fluid::stream_collide::Isa;
 use crate::fluid::BandRows;
-use crate::lattice::{E, OPP, Q, W as WEIGHTS};
+use crate::lattice::{OPP, Q, W as WEIGHTS};
 use crate::real::Real;
 
-/// The equilibrium f_i^eq(ρ, u), with the operations of [`crate::lattice::equilibrium`].
+/// The equilibrium f_i^eq(ρ, u) with the roundings of [`crate::lattice::equilibrium`]:
+/// w_i ρ ((1 + 3 e·u) + 4.5 (e·u)²) − 1.5 u²) for finite u, one opposite pair at a time. The
+/// products by the zero and unit components of e_i change nothing but a zero's sign (which
+/// 1 + 3 e·u absorbs), and e_ī·u = −e_i·u exactly, so both members share 3 e·u and 4.5 (e·u)².
 #[inline(always)]
 fn equilibrium<V: Lanes<f64>>(rho: V, ux: V, uy: V) -> [V; Q] {
     let c = V::splat;
     let usq = c(1.5) * (ux * ux + uy * uy);
-    let mut feq = [c(0.0); Q];
-    lanes::each_population!(i => {
-        let eu = c(E[i][0] as f64) * ux + c(E[i][1] as f64) * uy;
-        feq[i] = c(WEIGHTS[i]) * rho * (c(1.0) + c(3.0) * eu + c(4.5) * eu * eu - usq)
+    let (axis, diagonal) = (c(WEIGHTS[1]) * rho, c(WEIGHTS[5]) * rho);
+    let mut feq = [c(WEIGHTS[0]) * rho * (c(1.0) - usq); Q];
+    lanes::each_pair!((k, i, j) => {
+        let (eu, wr) = match k {
+            0 => (ux, axis),
+            1 => (uy, axis),
+            2 => (ux + uy, diagonal),
+            _ => (uy - ux, diagonal),
+        };
+        let (s, t) = (c(3.0) * eu, c(4.5) * eu * eu);
+        feq[i] = wr * (c(1.0) + s + t - usq);
+        feq[j] = wr * (c(1.0) - s + t - usq);
     });
     feq
 }
@@ -65,12 +76,11 @@ fn solid_collision<V: Lanes<f64>>(
 /// Adds one disc's share B (Ω^s − Ω^f) to `out` and returns Σ_i Ω_i^s e_i.
 #[inline(always)]
 fn add_share<V: Lanes<f64>>(out: &mut [V; Q], b: V, omega_s: &[V; Q], cc: &[V; Q], ff: &[V; Q]) -> (V, V) {
-    let (mut mx, mut my) = (V::splat(0.0), V::splat(0.0));
-    lanes::each_population!(i => {
-        out[i] = out[i] + b * (omega_s[i] - (cc[i] - ff[i]));
-        mx = mx + omega_s[i] * V::splat(E[i][0] as f64);
-        my = my + omega_s[i] * V::splat(E[i][1] as f64)
-    });
+    lanes::each_population!(i => out[i] = out[i] + b * (omega_s[i] - (cc[i] - ff[i])));
+    // Σ Ω_i e_i in population order without the zero terms (which change only a zero's sign).
+    let o = omega_s;
+    let mx = o[1] - o[3] + o[5] - o[6] - o[7] + o[8];
+    let my = o[2] - o[4] + o[5] + o[6] - o[7] - o[8];
     (mx, my)
 }
 
@@ -417,6 +427,30 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The pairwise equilibrium has the bits of the textbook formula, and the momentum of Ω^s
+    /// its value, for velocities of every sign including signed zeros.
+    #[test]
+    fn the_overlay_equilibrium_and_momentum_round_as_the_textbook_sums() {
+        let mut us = vec![(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (0.1, -0.0), (-0.0, 0.07)];
+        for k in 0..2000 {
+            let t = k as f64 * 0.618034;
+            us.push((0.2 * (3.1 * t).sin(), 0.2 * (1.7 * t).cos() * (0.3 * t).sin()));
+        }
+        for (ux, uy) in us {
+            let rho = 1.0 + 0.01 * (ux * 7.0).sin();
+            let a = equilibrium::<f64>(rho, ux, uy);
+            let b = crate::lattice::equilibrium::<f64>(rho, ux, uy);
+            assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{ux:?} {uy:?}");
+            let omega: [f64; Q] = std::array::from_fn(|i| a[i] - b[OPP[i]] * 0.9 + 1e-3 * i as f64);
+            let (zero, mut out) = ([0.0; Q], [0.0; Q]);
+            let (mx, my) = add_share(&mut out, 0.5, &omega, &zero, &zero);
+            let (sx, sy) = (0..Q).fold((0.0, 0.0), |(x, y), i| {
+                (x + omega[i] * crate::lattice::E[i][0] as f64, y + omega[i] * crate::lattice::E[i][1] as f64)
+            });
+            assert!(mx == sx && my == sy, "{ux:?} {uy:?}");
         }
     }
 
