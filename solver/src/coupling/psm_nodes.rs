@@ -18,7 +18,7 @@ use crate::lattice::{OPP, Q, W as WEIGHTS};
 use crate::real::Real;
 
 /// The equilibrium f_i^eq(ρ, u) with the roundings of [`crate::lattice::equilibrium`]:
-/// w_i ρ ((1 + 3 e·u) + 4.5 (e·u)²) − 1.5 u²) for finite u, one opposite pair at a time. The
+/// w_i ρ (((1 + 3 e·u) + 4.5 (e·u)²) − 1.5 u²) for finite u, one opposite pair at a time. The
 /// products by the zero and unit components of e_i change nothing but a zero's sign (which
 /// 1 + 3 e·u absorbs), and e_ī·u = −e_i·u exactly, so both members share 3 e·u and 4.5 (e·u)².
 #[inline(always)]
@@ -77,10 +77,11 @@ fn solid_collision<V: Lanes<f64>>(
 #[inline(always)]
 fn add_share<V: Lanes<f64>>(out: &mut [V; Q], b: V, omega_s: &[V; Q], cc: &[V; Q], ff: &[V; Q]) -> (V, V) {
     lanes::each_population!(i => out[i] = out[i] + b * (omega_s[i] - (cc[i] - ff[i])));
-    // Σ Ω_i e_i in population order without the zero terms (which change only a zero's sign).
-    let o = omega_s;
-    let mx = o[1] - o[3] + o[5] - o[6] - o[7] + o[8];
-    let my = o[2] - o[4] + o[5] + o[6] - o[7] - o[8];
+    // Σ Ω_i e_i in population order from +0 without the zero terms, which leave a sum's bits
+    // alone once it starts from +0 (x + ±0 = x, and +0 + ±0 = +0).
+    let (o, zero) = (omega_s, V::splat(0.0));
+    let mx = zero + o[1] - o[3] + o[5] - o[6] - o[7] + o[8];
+    let my = zero + o[2] - o[4] + o[5] + o[6] - o[7] - o[8];
     (mx, my)
 }
 
@@ -430,8 +431,8 @@ mod tests {
         }
     }
 
-    /// The pairwise equilibrium has the bits of the textbook formula, and the momentum of Ω^s
-    /// its value, for velocities of every sign including signed zeros.
+    /// The pairwise equilibrium and the momentum of Ω^s have the bits of the textbook sums, for
+    /// velocities of every sign including signed zeros.
     #[test]
     fn the_overlay_equilibrium_and_momentum_round_as_the_textbook_sums() {
         let mut us = vec![(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (0.1, -0.0), (-0.0, 0.07)];
@@ -450,7 +451,14 @@ mod tests {
             let (sx, sy) = (0..Q).fold((0.0, 0.0), |(x, y), i| {
                 (x + omega[i] * crate::lattice::E[i][0] as f64, y + omega[i] * crate::lattice::E[i][1] as f64)
             });
-            assert!(mx == sx && my == sy, "{ux:?} {uy:?}");
+            assert!(mx.to_bits() == sx.to_bits() && my.to_bits() == sy.to_bits(), "{ux:?} {uy:?}");
+        }
+        // Every pattern of signed zeros: the textbook sums start from +0 and stay +0.
+        for pattern in 0..1u32 << Q {
+            let omega: [f64; Q] = std::array::from_fn(|i| if pattern >> i & 1 == 1 { -0.0 } else { 0.0 });
+            let (zero, mut out) = ([0.0; Q], [0.0; Q]);
+            let (mx, my) = add_share(&mut out, 0.5, &omega, &zero, &zero);
+            assert!(mx.to_bits() == 0.0f64.to_bits() && my.to_bits() == 0.0f64.to_bits(), "{pattern:b}");
         }
     }
 

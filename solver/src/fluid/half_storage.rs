@@ -79,6 +79,9 @@ pub fn stream_collide_f16(
 ) -> Option<usize> {
     assert!(src.len() >= layout.len() && dst.len() >= layout.len(), "buffers shorter than the layout");
     assert!(available(config.isa), "the {} f16 kernel needs a CPU feature this machine lacks", config.isa.name());
+    if layout.is_empty() {
+        return None;
+    }
     let mut offsets = [0isize; Q];
     for (i, o) in offsets.iter_mut().enumerate() {
         *o = (i * layout.plane()) as isize - (E[i][0] as isize + E[i][1] as isize * layout.sx() as isize);
@@ -211,6 +214,8 @@ impl Half {
         nt: bool,
         rows: Range<usize>,
     ) -> Option<usize> {
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = nt;
         match isa {
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => self.band_avx512::<C, FORCED>(op, nt, rows),
@@ -270,8 +275,9 @@ impl Half {
     /// One interior row in blocks of W nodes, the last block shifted back to end at the row's
     /// end (it recomputes nodes with the same values: a pull step reads only `src`). With
     /// non-temporal stores, each whole line from the first line boundary on is streamed when
-    /// its last block is computed, the first blocks' halves waiting in a line buffer (loading
-    /// the whole line back from two half-line stores, instead, stalled a step to half speed).
+    /// its last block is computed, the first blocks' halves waiting in a line buffer and loaded
+    /// back at the width they were stored with (a whole-line load of two half-line stores
+    /// cannot be forwarded and waits for them to reach the cache).
     /// False when a node in the row is bad.
     #[inline(always)]
     unsafe fn row<C: Collide<f32>, const FORCED: bool, const ISA: u8, const W: usize>(
@@ -374,6 +380,8 @@ impl Half {
         if self.ahead == 0 {
             return;
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = n;
         #[cfg(target_arch = "x86_64")]
         each_population!(i => {
             // Only an address: a prefetch never faults, and wrapping arithmetic is defined.

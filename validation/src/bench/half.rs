@@ -36,6 +36,7 @@ pub struct HalfKernelProbe<'p> {
 }
 
 impl<'p> HalfKernelProbe<'p> {
+    /// Operator `op` on an `n × n` box, stepped on `pool` in samples of about `target` seconds.
     pub fn new(n: usize, op: CollisionOperator<f32>, pool: &'p ThreadPool, target: f64) -> Self {
         let layout = Layout::new(n, n);
         let mut src = solver::fluid::pages::zeroed_u16(layout.len());
@@ -44,7 +45,7 @@ impl<'p> HalfKernelProbe<'p> {
             for x in 0..n {
                 let feq = equilibrium::<f64>(1.0, 0.02 * (k * y as f64).sin(), 0.01 * (k * x as f64).cos());
                 let node = layout.node(x as isize, y as isize);
-                for (i, f) in feq.iter().enumerate().take(Q) {
+                for (i, f) in feq.iter().enumerate() {
                     src[layout.at(i, node)] = half_storage::store(i, *f);
                 }
             }
@@ -126,7 +127,9 @@ pub struct StorageAccuracy {
     pub amplitude: f64,
     /// "f64", "f32" (both zero-centred, `Fluid::step`) or "f16" (this kernel).
     pub precision: String,
+    /// Side of the periodic box (nodes).
     pub n: usize,
+    /// Fluid steps of the decay: one viscous time 1/(ν k²), rounded.
     pub steps: usize,
     /// The measured amplitude after `steps`.
     pub measured: f64,

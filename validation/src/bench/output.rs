@@ -72,7 +72,7 @@ fn chart(r: &BenchReport) -> LineChart {
             .hline(c.mlups_f64, format!("f64 ceiling, {} thread{s} ({:.1} GB/s ÷ 144 B)", c.threads, c.bandwidth_gbs))
             .hline(c.mlups_f32, format!("f32 ceiling, {} thread{s} ({:.1} GB/s ÷ 72 B)", c.threads, c.bandwidth_gbs))
             .hline(
-                2.0 * c.mlups_f32,
+                c.bandwidth_gbs * 1e3 / super::bytes_per_update("f16"),
                 format!("f16 ceiling, {} thread{s} ({:.1} GB/s ÷ 36 B)", c.threads, c.bandwidth_gbs),
             );
     }

@@ -81,7 +81,9 @@ fn configs() -> Vec<KernelConfig> {
 
 /// Every instruction set, store kind, task size and thread count gives the bits of decoding,
 /// colliding in f32 node by node and encoding, for each operator with and without a body
-/// force, on rows shorter than a block, with and without whole streamed lines.
+/// force, on rows shorter than a block, shorter than a line and longer, with the buffers
+/// starting anywhere in a cache line (planes a whole number of lines apart, so that the
+/// non-temporal path streams wherever a row holds a whole line).
 #[test]
 fn a_step_is_decode_then_the_f32_collision_then_encode_on_every_path() {
     let ops: [CollisionOperator<f32>; 4] = [
@@ -90,24 +92,26 @@ fn a_step_is_decode_then_the_f32_collision_then_encode_on_every_path() {
         Mrt::new(0.7, 1.64, 1.54, 1.9).into(),
         Kbc::new(0.51).into(),
     ];
-    for (nx, ny) in [(77, 9), (5, 4), (16, 3)] {
-        let layout = Layout::new(nx, ny);
-        if nx == 77 {
-            // The planes share their alignment, so this size streams whole lines.
-            assert!((layout.plane() * 2).is_multiple_of(64));
-        }
+    let pools: Vec<_> = [1, 3].map(|t| rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap()).into();
+    for (nx, ny) in [(77, 9), (5, 4), (16, 3), (8, 5), (20, 4), (33, 6)] {
+        let layout = Layout::with_plane(nx, ny, Layout::new(nx, ny).plane().next_multiple_of(LINE)).unwrap();
         let src = field(&layout);
         for op in &ops {
             for force in [None, Some([2e-5f32, -1e-5])] {
                 let want = interior(&reference(&src, &layout, op, force), &layout);
                 for config in configs() {
-                    for threads in [1, 3] {
-                        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-                        let (mut s, mut d) = (src.clone(), vec![0u16; layout.len()]);
-                        let bad = pool.install(|| stream_collide_f16(&mut s, &mut d, &layout, op, force, config));
+                    for (pool, shift) in pools.iter().flat_map(|p| [0, 7, 19].map(|k| (p, k))) {
+                        let (mut s, mut d) = (vec![0u16; layout.len() + LINE], vec![0u16; layout.len() + LINE]);
+                        s[shift..shift + layout.len()].copy_from_slice(&src);
+                        let (s, d) = (&mut s[shift..], &mut d[shift..]);
+                        let bad = pool.install(|| stream_collide_f16(s, d, &layout, op, force, config));
                         assert_eq!(bad, None);
-                        let what = format!("{} {nx}×{ny} {config:?} {threads} threads force {force:?}", op.name());
-                        assert!(interior(&d, &layout) == want, "{what}");
+                        let what = format!(
+                            "{} {nx}×{ny} {config:?} {} threads, shift {shift}, force {force:?}",
+                            op.name(),
+                            pool.current_num_threads()
+                        );
+                        assert!(interior(d, &layout) == want, "{what}");
                     }
                 }
             }
