@@ -60,6 +60,13 @@ pub fn available(isa: Isa) -> bool {
     }
 }
 
+/// The automatic kernel choices for 16-bit buffers in `layout`: [`KernelConfig::auto`]'s rule
+/// with 2-byte populations (the vector instances stream).
+pub fn config(layout: &Layout) -> KernelConfig {
+    let isa = Isa::detect();
+    KernelConfig::auto_sized(layout, isa, 2, cfg!(target_arch = "x86_64") && isa != Isa::Baseline)
+}
+
 /// One step of a fully periodic domain from `src` into `dst`, both holding zero-centred
 /// binary16 populations ([`store`]) in `layout`, with operator `op` and uniform body force
 /// `force` (lattice units). The halo of `src` is filled from its interior first. Returns the

@@ -8,20 +8,13 @@ use super::probe::{steps_for, Probe};
 use super::{instructions, timed_group, BenchError, Settings, StreamSamples, Timed, OPERATORS};
 use rayon::ThreadPool;
 use serde::Serialize;
+use solver::fluid::half_storage::config;
 use solver::fluid::half_storage::{self, stream_collide_f16};
-use solver::fluid::stream_collide::{KernelConfig, Stores, NON_TEMPORAL_MIN_BYTES};
+use solver::fluid::stream_collide::{KernelConfig, Stores};
 use solver::fluid::{CollisionOperator, Layout};
 use solver::lattice::{equilibrium, Q};
 use std::cell::RefCell;
 use std::time::Instant;
-
-/// The kernel choices for 16-bit storage: [`KernelConfig::auto`]'s, with non-temporal stores
-/// when the two 16-bit buffers exceed [`NON_TEMPORAL_MIN_BYTES`].
-pub fn config(layout: &Layout) -> KernelConfig {
-    let auto = KernelConfig::auto::<f32>(layout);
-    let stores = if 2 * layout.len() * 2 > NON_TEMPORAL_MIN_BYTES { Stores::NonTemporal } else { Stores::Cached };
-    KernelConfig { stores, ..auto }
-}
 
 /// The bare 16-bit kernel between two buffers on a periodic `n × n` shear wave.
 pub struct HalfKernelProbe<'p> {
@@ -220,8 +213,7 @@ fn half_wave(n: usize, tau: f64, u: f64, steps: usize) -> Result<impl Fn(usize, 
     Ok(move |x: usize, y: usize| {
         let node = layout.node(x as isize, y as isize);
         let f: [f64; Q] = std::array::from_fn(|i| half_storage::load(i, src[layout.at(i, node)]));
-        let rho: f64 = f.iter().sum();
-        let jx: f64 = f.iter().zip(solver::lattice::E).map(|(f, e)| f * e[0] as f64).sum();
+        let (rho, jx, _) = solver::lattice::moments(&f);
         jx / rho
     })
 }

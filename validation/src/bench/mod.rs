@@ -464,7 +464,7 @@ pub fn run_bench(quick: bool, compare: Option<Competitor>, out: &Path) -> Result
             let mlups = median(&t.samples.values);
             let layout = Layout::new(t.n, t.n);
             let config = if t.precision == "f16" {
-                half::config(&layout)
+                solver::fluid::half_storage::config(&layout)
             } else if t.precision == "f32" {
                 KernelConfig::auto::<f32>(&layout)
             } else {

@@ -105,9 +105,14 @@ impl KernelConfig {
     /// [`NON_TEMPORAL_MIN_BYTES`] (and the instance has them), and tasks of about 16 k nodes.
     pub fn auto<T: Real>(layout: &Layout) -> Self {
         let isa = Isa::detect();
-        let bytes = 2 * layout.len() * std::mem::size_of::<T>();
-        let stores =
-            if streams::<T>(isa) && bytes > NON_TEMPORAL_MIN_BYTES { Stores::NonTemporal } else { Stores::Cached };
+        Self::auto_sized(layout, isa, std::mem::size_of::<T>(), streams::<T>(isa))
+    }
+
+    /// [`KernelConfig::auto`]'s rule for `isa` and populations of `element_bytes` bytes, whose
+    /// instance writes with non-temporal stores when asked if `streams`.
+    pub(crate) fn auto_sized(layout: &Layout, isa: Isa, element_bytes: usize, streams: bool) -> Self {
+        let bytes = 2 * layout.len() * element_bytes;
+        let stores = if streams && bytes > NON_TEMPORAL_MIN_BYTES { Stores::NonTemporal } else { Stores::Cached };
         Self { isa, stores, rows_per_task: (16_384 / layout.nx().max(1)).clamp(1, 64), prefetch_lines: PREFETCH_LINES }
     }
 }
