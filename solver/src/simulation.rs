@@ -206,6 +206,12 @@ impl<T: Real> Simulation<T> {
         } else {
             Fluid::with_links(nx, ny, op, &sides, solid, force, links)
         };
+        // Before the state is set, so that each value is rounded once in the stored form.
+        if checked.zero_centred_storage() {
+            fluid
+                .zero_centre()
+                .map_err(|e| SimulationError::Unsupported { field: "precision".into(), message: e.into() })?;
+        }
         let u0 = [units.velocity_to_lattice(s.initial_velocity[0]), units.velocity_to_lattice(s.initial_velocity[1])];
         if u0 != [0.0, 0.0] {
             fluid.initialise(|_, _| (1.0, u0[0], u0[1]));

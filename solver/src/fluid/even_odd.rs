@@ -35,7 +35,8 @@ pub(super) struct EquilibriumParts<T, V, const CENTRED: bool> {
     aux: [V; 3],
     /// Centred: the momentum ρu.
     j: [V; 2],
-    scale: f64,
+    /// Centred: the odd parts' factors 3w_i times the scale (axis, diagonal; [`odd_factors`]).
+    odd: [T; 2],
     _t: std::marker::PhantomData<T>,
 }
 
@@ -56,7 +57,7 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> 
         } else {
             (c(1.0) - usq, [rho, c(3.0 * scale * W[1]) * rho, c(3.0 * scale * W[5]) * rho])
         };
-        Self { ux, uy, ux2, uy2, base, wr, aux, j, scale, _t: std::marker::PhantomData }
+        Self { ux, uy, ux2, uy2, base, wr, aux, j, odd: odd_factors(scale), _t: std::marker::PhantomData }
     }
 
     /// f_0^eq (e_0·u = 0), in the stored form.
@@ -93,7 +94,7 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> 
                 2 => self.j[0] + self.j[1],
                 _ => self.j[1] - self.j[0],
             };
-            (self.aux[w] + self.wr[w] * (q - self.base), c(3.0 * self.scale * W[if w == 1 { 1 } else { 5 }]) * ej)
+            (self.aux[w] + self.wr[w] * (q - self.base), V::splat(self.odd[w - 1]) * ej)
         } else {
             let eu = match k {
                 0 => self.ux,
@@ -103,6 +104,24 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> 
             };
             (self.wr[w] * (self.base + q), self.aux[w] * eu)
         }
+    }
+}
+
+/// The centred odd parts' factors 3w_i for the axis and diagonal pairs, times `scale` (a power
+/// of two). The equilibrium's momentum is (2·axis + 4·diagonal)·ρu: f32's nearest 1/3 and 1/12
+/// are both 3e-8 too large, so every collision fed 3e-8·ω of extra momentum back, the same way
+/// at every node and step, and a BGK Taylor–Green vortex (τ = 0.548, 128²) gained 7e-4 of its
+/// amplitude in 13 000 steps. In f32 the diagonal factor is (scale − 2·axis)/4, exact, so the
+/// two sum to the scale. (Dividing ρu by 3 instead, rounded to nearest, leaves no bias at all,
+/// but made the 16-bit kernel 40 % slower.) f64's factors sum 2e-17 short (1e-12 after 10⁴
+/// steps): f64 keeps 3w_5 and its bits.
+#[inline(always)]
+fn odd_factors<T: Real>(scale: f64) -> [T; 2] {
+    let axis = T::from_f64(3.0 * scale * W[1]);
+    if std::mem::size_of::<T>() < 8 {
+        [axis, (T::from_f64(scale) - T::from_f64(2.0) * axis) * T::from_f64(0.25)]
+    } else {
+        [axis, T::from_f64(3.0 * scale * W[5])]
     }
 }
 

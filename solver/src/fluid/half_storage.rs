@@ -14,7 +14,7 @@
 //! [`encode`]), and collided by the operators' own lane-parallel `collide_block` in f32, so a
 //! step is bitwise "decode, f32 step, encode" on every instruction set (the tests check it).
 //!
-//! Scope: fully periodic domains (the bench's and the precision study's shear waves). Each
+//! Scope: fully periodic domains (the bench's shear wave, the accuracy study's vortex). Each
 //! rayon task fills the halo entries its own rows pull (each has one reader, its sources are
 //! interior entries of the previous step), inside the step's one fork–join. Scenes do not offer
 //! this storage: walls, inflow, discs and observers read populations in f32 or f64.

@@ -152,3 +152,129 @@ fn only_shift_invariant_boundaries_can_switch_to_zero_centred_storage() {
     let mut g = Fluid::<f32>::new(16, 16, op, &Sides::periodic(), Some(solid), None);
     assert!(g.zero_centre().is_err());
 }
+
+/// The floor probe's vortex (TRT, ν = 0.016, 32², u = 1e-4 lattice) as a scene: `precision`
+/// and nothing else chosen by the user, stepped by `Simulation` as `lbdem run` steps it.
+fn vortex_scene(precision: &str) -> serde_json::Value {
+    let (n, u0, nu) = (32.0, 1e-4, 0.016);
+    let k = 2.0 * PI / n;
+    let steps = (1.0 / (2.0 * nu * k * k)).round();
+    // Δx = Δt = 1 ms: lattice and SI velocities (m/s) coincide, ν = 0.016 mm²/ms.
+    serde_json::json!({
+        "lattice": { "nodes": [32, 32], "dx": 1.0e-3, "dt": 1.0e-3 },
+        "duration": steps * 1.0e-3,
+        "fluid": { "density": 1000.0, "tau": nu / CS2 + 0.5 },
+        "collision": { "operator": "trt", "magic": 0.1875 },
+        "precision": precision,
+        "initial_field": { "type": "taylor_green", "amplitude": u0 },
+        "boundaries": {
+            "west": { "type": "periodic" }, "east": { "type": "periodic" },
+            "south": { "type": "periodic" }, "north": { "type": "periodic" }
+        },
+        "output": { "every": 0.1 }
+    })
+}
+
+fn scene_vortex_error<T: Real>(precision: &str) -> (f64, bool) {
+    use solver::scene::{Limits, Scene};
+    use solver::simulation::Simulation;
+    let checked = Scene::from_json(&vortex_scene(precision).to_string()).unwrap().check(&Limits::default()).unwrap();
+    let mut sim = Simulation::<T>::from_scene(&checked).unwrap();
+    let centred = sim.fluid.is_zero_centred();
+    let (n, u0, nu) = (32, 1e-4, 0.016);
+    let steps = checked.derived().steps;
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let k = 2.0 * PI / n as f64;
+    let d = (-2.0 * nu * k * k * steps as f64).exp();
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 0..n {
+        for i in 0..n {
+            let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
+            let u = sim.fluid.velocity(i, j);
+            let e = [-u0 * (k * x).cos() * (k * y).sin() * d, u0 * (k * x).sin() * (k * y).cos() * d];
+            num += (u[0] - e[0]).powi(2) + (u[1] - e[1]).powi(2);
+            den += e[0] * e[0] + e[1] * e[1];
+        }
+    }
+    ((num / den).sqrt(), centred)
+}
+
+/// An f32 scene whose fluid allows it runs zero-centred, so `lbdem run` gets the accuracy the
+/// test above gives the bare fluid (plain f32 is 2.8× f64's error on this vortex); f64 scenes
+/// keep plain storage and their bits.
+#[test]
+fn an_f32_scene_is_stored_zero_centred_and_as_accurate_as_f64() {
+    let (e64, centred64) = scene_vortex_error::<f64>("f64");
+    let (e32, centred32) = scene_vortex_error::<f32>("f32");
+    assert!(!centred64 && centred32, "storage: f64 centred {centred64}, f32 centred {centred32}");
+    assert!(e32 <= 1.1 * e64, "f32 scene {e32:e} against f64 {e64:e}");
+}
+
+/// A coupled f32 scene keeps plain storage: the couplings read the buffers as f_i.
+#[test]
+fn a_coupled_f32_scene_keeps_plain_storage() {
+    use solver::scene::{Limits, Scene};
+    use solver::simulation::Simulation;
+    let v = serde_json::json!({
+        "lattice": { "nodes": [40, 60], "dx": 1.0e-3, "dt": 1.0e-3 },
+        "duration": 0.01,
+        "fluid": { "density": 1000.0, "tau": 0.8 },
+        "precision": "f32",
+        "boundaries": { "west": {"type": "wall"}, "east": {"type": "wall"}, "south": {"type": "wall"}, "north": {"type": "wall"} },
+        "particles": [ { "center": [0.02, 0.03], "radius": 5.0e-3, "density": 1500.0 } ],
+        "dem": { "dt": 2.5e-4, "normal_stiffness": 1.0e3 },
+        "gravity": [0.0, -0.02],
+        "velocity_scale": 1e-3,
+        "output": { "every": 0.1, "vtk": false }
+    });
+    let checked = Scene::from_json(&v.to_string()).unwrap().check(&Limits::default()).unwrap();
+    let mut sim = Simulation::<f32>::from_scene(&checked).unwrap();
+    assert!(!sim.fluid.is_zero_centred());
+    sim.step().unwrap();
+    assert!(!sim.fluid.is_zero_centred());
+}
+
+/// The centred f32 collision conserves momentum without a bias: over 20 000 nodes near rest
+/// (u ≈ 1e-3 in random directions, non-equilibrium parts of 1e-6), the mean relative change
+/// of the momentum along itself must vanish to within the round-off's random spread. Factors
+/// 3w_i that round the same way at every node (f32's nearest 1/3 and 1/12, both 3e-8 too large)
+/// gave a mean of ω · 3e-8 (5e-8 for BGK at τ = 0.548), which 13 000 steps of a Taylor–Green
+/// vortex turned into 7e-4 of its amplitude; 5e-9 is a tenth of that.
+#[test]
+fn the_centred_f32_collision_adds_no_momentum_on_average() {
+    use solver::fluid::collision::Collide;
+    use solver::lattice::{equilibrium, moments, W};
+    let tau = 0.548;
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    type Collision = Box<dyn Fn(&mut [f32; 9])>;
+    let ops: [(&str, Collision); 3] = [
+        ("bgk", Box::new(move |f| _ = Bgk::<f32>::new(tau).collide_stored::<false, true>(f, 0.0, 0.0))),
+        ("trt", Box::new(move |f| _ = Trt::<f32>::new(tau, 3.0 / 16.0).collide_stored::<false, true>(f, 0.0, 0.0))),
+        ("kbc", Box::new(move |f| _ = Kbc::<f32>::new(tau).collide_stored::<false, true>(f, 0.0, 0.0))),
+    ];
+    for (name, collide) in &ops {
+        let (mut sum, mut count) = (0.0, 0);
+        for _ in 0..20_000 {
+            let angle = 2.0 * PI * uniform();
+            let (ux, uy) = (1e-3 * angle.cos(), 1e-3 * angle.sin());
+            let feq = equilibrium::<f64>(1.0 + 1e-6 * (uniform() - 0.5), ux, uy);
+            let mut f: [f32; 9] = std::array::from_fn(|i| (feq[i] + 1e-6 * (uniform() - 0.5) - W[i]) as f32);
+            let stored = |f: &[f32; 9]| -> [f64; 9] { std::array::from_fn(|i| f[i] as f64 + W[i]) };
+            let (_, jx0, jy0) = moments(&stored(&f));
+            collide(&mut f);
+            let (_, jx1, jy1) = moments(&stored(&f));
+            sum += ((jx1 - jx0) * jx0 + (jy1 - jy0) * jy0) / (jx0 * jx0 + jy0 * jy0);
+            count += 1;
+        }
+        let mean = sum / count as f64;
+        assert!(mean.abs() < 5e-9, "{name}: mean relative momentum change per collision {mean:e}");
+    }
+}

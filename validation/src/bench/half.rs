@@ -189,31 +189,57 @@ pub fn storage_accuracy(n: usize, amplitudes: &[f64]) -> Result<Vec<StorageAccur
 
 /// The wave stepped by the 16-bit kernel; u_x at (x, y) of the result.
 fn half_wave(n: usize, tau: f64, u: f64, steps: usize) -> Result<impl Fn(usize, usize) -> f64, BenchError> {
-    let layout = Layout::new(n, n);
     let k = 2.0 * std::f64::consts::PI / n as f64;
+    let op = CollisionOperator::Bgk(solver::fluid::Bgk::new(tau));
+    let wave = |_: usize, y: usize| equilibrium::<f64>(1.0, u * (k * y as f64).sin(), 0.0);
+    let velocity = half_run(n, n, op, wave, steps)
+        .map_err(|(step, y)| BenchError::Diverged(format!("f16 shear wave: row {y} at step {step}")))?;
+    Ok(move |x: usize, y: usize| velocity.velocity(x, y)[0])
+}
+
+/// The state a [`half_run`] ended with: zero-centred binary16 populations.
+pub struct HalfState {
+    layout: Layout,
+    populations: Vec<u16>,
+}
+
+impl HalfState {
+    /// The velocity (lattice units) at node (x, y).
+    pub fn velocity(&self, x: usize, y: usize) -> [f64; 2] {
+        let (l, node) = (&self.layout, self.layout.node(x as isize, y as isize));
+        let f: [f64; Q] = std::array::from_fn(|i| half_storage::load(i, self.populations[l.at(i, node)]));
+        let (rho, jx, jy) = solver::lattice::moments(&f);
+        [jx / rho, jy / rho]
+    }
+}
+
+/// A fully periodic `nx × ny` fluid with populations `init(x, y)` (lattice units) stepped
+/// `steps` times by the 16-bit kernel with `op`; its state, or the step and row where the
+/// kernel found a node diverging.
+pub fn half_run(
+    nx: usize,
+    ny: usize,
+    op: CollisionOperator<f32>,
+    init: impl Fn(usize, usize) -> [f64; Q],
+    steps: usize,
+) -> Result<HalfState, (usize, usize)> {
+    let layout = Layout::new(nx, ny);
     let mut src = vec![0u16; layout.len()];
-    for y in 0..n {
-        let feq = equilibrium::<f64>(1.0, u * (k * y as f64).sin(), 0.0);
-        for x in 0..n {
+    for y in 0..ny {
+        for x in 0..nx {
             let node = layout.node(x as isize, y as isize);
-            for (i, f) in feq.iter().enumerate() {
+            for (i, f) in init(x, y).iter().enumerate() {
                 src[layout.at(i, node)] = half_storage::store(i, *f);
             }
         }
     }
     let mut dst = src.clone();
-    let op = CollisionOperator::Bgk(solver::fluid::Bgk::new(tau));
     let config = config(&layout);
     for step in 0..steps {
         if let Some(y) = stream_collide_f16(&mut src, &mut dst, &layout, &op, None, config) {
-            return Err(BenchError::Diverged(format!("f16 shear wave: row {y} at step {step}")));
+            return Err((step, y));
         }
         std::mem::swap(&mut src, &mut dst);
     }
-    Ok(move |x: usize, y: usize| {
-        let node = layout.node(x as isize, y as isize);
-        let f: [f64; Q] = std::array::from_fn(|i| half_storage::load(i, src[layout.at(i, node)]));
-        let (rho, jx, _) = solver::lattice::moments(&f);
-        jx / rho
-    })
+    Ok(HalfState { layout, populations: src })
 }

@@ -101,7 +101,15 @@ pub fn describe(checked: &CheckedScene, basis: Option<&SpeedBasis>) -> String {
             d.viscosity,
             d.viscosity_lattice,
             operator_name(&s.collision),
-            precision_name(s.precision)
+            precision_name(s.precision),
+        ),
+        format!(
+            "storage    {}",
+            if checked.zero_centred_storage() {
+                "zero-centred, f_i − w_i (f32's round-off relative to the flow, not to w_i)"
+            } else {
+                "plain f_i"
+            }
         ),
         format!(
             "scales     U = {:.4e} m/s ({:.4e} lattice), Ma = {:.4}, Re = {:.4}",

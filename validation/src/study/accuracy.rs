@@ -26,6 +26,14 @@ pub const TARGETS: [f64; 3] = [0.1, 0.01, 0.001];
 /// An f32 point whose error exceeds its f64 twin's by this factor has hit the f32 floor.
 pub const FLOOR_FACTOR: f64 = 2.0;
 
+/// The target of f32's zero-centred storage: its error within 10 % of f64's (both carry the
+/// same lattice error; the 10 % is the f32 round-off left) for lattice velocities down to
+/// [`F32_RATIO_DOWN_TO`], reported per resolution of the floor probe.
+pub const F32_RATIO_TARGET: f64 = 1.1;
+
+/// See [`F32_RATIO_TARGET`].
+pub const F32_RATIO_DOWN_TO: f64 = 1e-3;
+
 /// One measured configuration.
 #[derive(Clone, Debug, Serialize)]
 pub struct Point {
@@ -99,13 +107,16 @@ pub struct FloorPoint {
     pub steps: u64,
     pub error_f32: f64,
     pub error_f64: f64,
+    /// The same vortex with 16-bit storage collided in f32 (`solver::fluid::half_storage`).
+    pub error_f16: f64,
 }
 
 /// The f32 floor probe: Taylor–Green with TRT at a fixed resolution and viscosity
 /// (ν = [`FLOOR_PROBE_VISCOSITY`], τ = 0.548, the diffusive family's), the lattice velocity
-/// lowered decade by decade, which is what diffusive scaling does as N grows. The f64 error
-/// falls to its Δx² level and stays; the f32 error turns up where round-off in the populations
-/// (ε ≈ 6e-8 relative, on values near w_i) outweighs the velocity they carry.
+/// lowered decade by decade, which is what diffusive scaling does as N grows, in f64, f32 and
+/// 16-bit storage. The f64 error falls to its Δx² level and stays. f32 is stored zero-centred
+/// (f_i − w_i, as scenes store it), so its round-off (ε ≈ 6e-8) is relative to the deviation
+/// from rest, not to w_i; binary16's (ε ≈ 4.9e-4) turns the error up as the velocity falls.
 pub const FLOOR_PROBE_VISCOSITY: f64 = 0.016;
 
 /// See [`FLOOR_PROBE_VISCOSITY`].
@@ -127,6 +138,7 @@ pub fn floor_probe(fidelity: Fidelity, progress: &dyn Fn(&str)) -> Vec<FloorPoin
             };
             let a = families::taylor_green_at(&cfg("f32"), Some(FLOOR_PROBE_VISCOSITY));
             let b = families::taylor_green_at(&cfg("f64"), Some(FLOOR_PROBE_VISCOSITY));
+            let h = families::taylor_green_f16(&cfg("f16"), FLOOR_PROBE_VISCOSITY);
             let e = |r: &Result<Measurement, String>| r.as_ref().map(|m| m.error).unwrap_or(f64::NAN);
             let p = FloorPoint {
                 n,
@@ -135,8 +147,12 @@ pub fn floor_probe(fidelity: Fidelity, progress: &dyn Fn(&str)) -> Vec<FloorPoin
                 steps: b.as_ref().map(|m| m.steps).unwrap_or(0),
                 error_f32: e(&a),
                 error_f64: e(&b),
+                error_f16: h.unwrap_or(f64::NAN),
             };
-            progress(&format!("f32 floor N={n} u={u}: f32 {:.3e}, f64 {:.3e}", p.error_f32, p.error_f64));
+            progress(&format!(
+                "f32 floor N={n} u={u}: f32 {:.3e}, f64 {:.3e}, f16 {:.3e}",
+                p.error_f32, p.error_f64, p.error_f16
+            ));
             out.push(p);
         }
     }
@@ -525,6 +541,7 @@ pub fn analyse(fidelity: Fidelity, points: Vec<Point>, not_available: Vec<(Strin
         format!("settling-disc: D = 12 mm, ρ_s/ρ_f = 2 in a channel 1.5 D wide, ν = 1.83e-4 m²/s (Re_t = 1.09), released on the centreline, PSM (B(ε, τ), SC1) or (wall \"me-linear\") momentum exchange with linear BFL, a 10 D box moving with the disc, {} s; U_t = mean settling speed over the last 30 %; Δx = 1/N with N cells per diameter", families::SETTLING_DURATION),
         "Ma = u/c_s with u the lattice velocity scale (U₀ for the vortex, the peak inflow for the cylinder, the FEM terminal velocity for the disc)".into(),
         "wall times are from a shared 2-core machine with other jobs running: ±20 %".into(),
+        "storage as `lbdem run` gives it: f32 Taylor–Green zero-centred (f_i − w_i; periodic, nothing reads f_i), f32 cylinder and settling disc plain f_i (their inlet, outlet, interpolated walls and couplings read f_i)".into(),
     ];
     notes.extend(kbc_stabiliser_notes(&points));
     AccuracyStudy {

@@ -72,7 +72,7 @@ pub fn write(study: &AccuracyStudy, out: &Path) -> Result<(), StudyError> {
     }
     if !study.floor_probe.is_empty() {
         let mut chart = LineChart::new(
-            "f32 against f64: Taylor–Green, TRT, the lattice velocity lowered at fixed N",
+            "Storage precision: Taylor–Green, TRT, the lattice velocity lowered at fixed N",
             "lattice Mach number u/c_s",
             "relative L2 velocity error",
         )
@@ -80,13 +80,22 @@ pub fn write(study: &AccuracyStudy, out: &Path) -> Result<(), StudyError> {
         let mut ns: Vec<usize> = study.floor_probe.iter().map(|p| p.n).collect();
         ns.dedup();
         for n in ns {
-            let (x, (y32, y64)): (Vec<f64>, (Vec<f64>, Vec<f64>)) =
-                study.floor_probe.iter().filter(|p| p.n == n).map(|p| (p.mach, (p.error_f32, p.error_f64))).unzip();
-            chart =
-                chart.lines_points(format!("f32, N = {n}"), &x, &y32).lines_points(format!("f64, N = {n}"), &x, &y64);
+            let points: Vec<_> = study.floor_probe.iter().filter(|p| p.n == n).collect();
+            let x: Vec<f64> = points.iter().map(|p| p.mach).collect();
+            for (name, error) in [
+                ("f64", (|p: &FloorPoint| p.error_f64) as fn(&FloorPoint) -> f64),
+                ("f32", |p| p.error_f32),
+                ("f16", |p| p.error_f16),
+            ] {
+                let y: Vec<f64> = points.iter().map(|p| error(p)).collect();
+                chart = chart.lines_points(format!("{name}, N = {n}"), &x, &y);
+            }
         }
         chart.render_png(&dir.join("accuracy_f32_floor.png"))?;
-        charts.push(("f32 against f64 as the lattice velocity falls".into(), "accuracy_f32_floor.png".into()));
+        charts.push((
+            "f64, f32 and 16-bit storage as the lattice velocity falls".into(),
+            "accuracy_f32_floor.png".into(),
+        ));
     }
     super::write_study_page(out, "accuracy", "Study: speed against accuracy", &markdown(study, &charts))?;
     Ok(())
@@ -214,23 +223,7 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
     }
     s.push('\n');
     if !study.floor_probe.is_empty() {
-        s.push_str("The f32 floor probe (Taylor–Green, TRT, fixed N, lower and lower lattice velocity):\n\n");
-        s.push_str(
-            "| N | u | Ma | Steps | f32 error | f64 error | f32 / f64 |\n|---:|---:|---:|---:|---:|---:|---:|\n",
-        );
-        for p in &study.floor_probe {
-            s.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {} | {:.2} |\n",
-                p.n,
-                p.u,
-                format_value(p.mach),
-                p.steps,
-                format_value(p.error_f32),
-                format_value(p.error_f64),
-                p.error_f32 / p.error_f64
-            ));
-        }
-        s.push('\n');
+        s.push_str(&floor_probe_section(&study.floor_probe));
     }
     for (case, file) in charts {
         s.push_str(&format!("![{case}]({}/{file})\n\n", super::STUDY_DIR));
@@ -259,5 +252,53 @@ pub fn markdown(study: &AccuracyStudy, charts: &[(String, String)]) -> String {
         }
     }
     s.push_str("\n</details>\n");
+    s
+}
+
+/// The floor probe's table and what it shows: where f32 (zero-centred) and 16-bit storage
+/// stay within [`F32_RATIO_TARGET`] and [`FLOOR_FACTOR`] of f64's error.
+fn floor_probe_section(points: &[FloorPoint]) -> String {
+    let mut s = String::from(
+        "The storage-precision probe (Taylor–Green, TRT, fixed N, lower and lower lattice velocity; f32 stored \
+         zero-centred, f_i − w_i, as `lbdem run` stores an f32 scene whose fluid allows it; f16: 16-bit storage \
+         collided in f32, the bench's kernel):\n\n",
+    );
+    s.push_str("| N | u | Ma | Steps | f64 error | f32 error | f32 / f64 | f16 error | f16 / f64 |\n");
+    s.push_str("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for p in points {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {} | {:.2} |\n",
+            p.n,
+            p.u,
+            format_value(p.mach),
+            p.steps,
+            format_value(p.error_f64),
+            format_value(p.error_f32),
+            p.error_f32 / p.error_f64,
+            format_value(p.error_f16),
+            p.error_f16 / p.error_f64
+        ));
+    }
+    s.push('\n');
+    let mut ns: Vec<usize> = points.iter().map(|p| p.n).collect();
+    ns.dedup();
+    for n in ns {
+        let at: Vec<&FloorPoint> = points.iter().filter(|p| p.n == n).collect();
+        let down_to = at.iter().filter(|p| p.u >= F32_RATIO_DOWN_TO);
+        let worst = down_to.map(|p| p.error_f32 / p.error_f64).fold(f64::NAN, f64::max);
+        let verdict = if worst <= F32_RATIO_TARGET { "holds" } else { "**misses**" };
+        // The lowest velocity from which on (downwards) 16-bit storage stays within the floor factor.
+        let f16_ok = at.iter().take_while(|p| p.error_f16 <= FLOOR_FACTOR * p.error_f64).last();
+        let f16 = match f16_ok {
+            Some(p) if p.u == at.last().map(|q| q.u).unwrap_or(f64::NAN) => "at every velocity probed".to_string(),
+            Some(p) => format!("down to u = {} (Ma {}), not below", p.u, format_value(p.mach)),
+            None => "at no velocity probed".to_string(),
+        };
+        s.push_str(&format!(
+            "- N = {n}: f32 / f64 ≤ {F32_RATIO_TARGET} for u ≥ {F32_RATIO_DOWN_TO}: {verdict} (worst {worst:.3}); \
+             16-bit storage within {FLOOR_FACTOR}× f64's error {f16}.\n"
+        ));
+    }
+    s.push('\n');
     s
 }

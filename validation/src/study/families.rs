@@ -192,6 +192,11 @@ fn taylor_green_typed<T: Real>(cfg: &Config, nu: Option<f64>) -> Result<Measurem
     let nu = nu.unwrap_or(u0 * n as f64 / TG_REYNOLDS);
     let tau = nu / CS2 + 0.5;
     let mut fluid = Fluid::<T>::new(n, n, operator::<T>(cfg.operator, tau), &Sides::periodic(), None, None);
+    // The storage `lbdem run` gives a scene of this fluid (`CheckedScene::zero_centred_storage`):
+    // zero-centred in f32.
+    if T::NAME == "f32" {
+        fluid.zero_centre()?;
+    }
     initialise_taylor_green(&mut fluid, n, u0, tau);
     let k = 2.0 * PI / n as f64;
     let steps = (1.0 / (2.0 * nu * k * k)).round() as u64;
@@ -200,20 +205,8 @@ fn taylor_green_typed<T: Real>(cfg: &Config, nu: Option<f64>) -> Result<Measurem
         fluid.step().map_err(|e| e.to_string())?;
     }
     let step_seconds = t0.elapsed().as_secs_f64();
-    let t = steps as f64;
-    let d = (-2.0 * nu * k * k * t).exp();
-    let mut num = Vec::with_capacity(2 * n * n);
-    let mut ex = Vec::with_capacity(2 * n * n);
-    for j in 0..n {
-        for i in 0..n {
-            let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
-            let u = fluid.velocity(i, j);
-            num.extend(u);
-            ex.extend([-u0 * (k * x).cos() * (k * y).sin() * d, u0 * (k * x).sin() * (k * y).cos() * d]);
-        }
-    }
     Ok(Measurement {
-        error: relative_l2(&num, &ex),
+        error: vortex_error(n, u0, nu, steps, |i, j| fluid.velocity(i, j)),
         dx: 1.0 / n as f64,
         u_lattice: u0,
         mach: u0 / CS2.sqrt(),
@@ -227,6 +220,39 @@ fn taylor_green_typed<T: Real>(cfg: &Config, nu: Option<f64>) -> Result<Measurem
         timed_runs: 1,
         stabiliser: kbc_stabiliser_range(&fluid),
     })
+}
+
+/// The relative L2 error of the velocity `u(i, j)` (lattice units) of an `n × n` vortex of
+/// amplitude `u0` against the exact decay after `steps` steps at viscosity `nu`.
+fn vortex_error(n: usize, u0: f64, nu: f64, steps: u64, u: impl Fn(usize, usize) -> [f64; 2]) -> f64 {
+    let k = 2.0 * PI / n as f64;
+    let d = (-2.0 * nu * k * k * steps as f64).exp();
+    let mut num = Vec::with_capacity(2 * n * n);
+    let mut ex = Vec::with_capacity(2 * n * n);
+    for j in 0..n {
+        for i in 0..n {
+            let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
+            num.extend(u(i, j));
+            ex.extend([-u0 * (k * x).cos() * (k * y).sin() * d, u0 * (k * x).sin() * (k * y).cos() * d]);
+        }
+    }
+    relative_l2(&num, &ex)
+}
+
+/// The Taylor–Green run of `cfg` (its precision aside) with populations stored in 16 bits and
+/// collided in f32 ([`solver::fluid::half_storage`]): its error against the exact decay.
+pub fn taylor_green_f16(cfg: &Config, nu: f64) -> Result<f64, String> {
+    let n = cfg.n;
+    let u0 = cfg.scaling.velocity(n);
+    let tau = nu / CS2 + 0.5;
+    let k = 2.0 * PI / n as f64;
+    let steps = (1.0 / (2.0 * nu * k * k)).round() as u64;
+    let field = InitialField::TaylorGreen { amplitude: u0 };
+    let op = operator::<f32>(cfg.operator, tau);
+    let init = |i: usize, j: usize| field.populations(i, j, n, n, tau, u0);
+    let state = crate::bench::half::half_run(n, n, op, init, steps as usize)
+        .map_err(|(step, y)| format!("the 16-bit run diverged in row {y} at step {step}"))?;
+    Ok(vortex_error(n, u0, nu, steps, |i, j| state.velocity(i, j)))
 }
 
 /// The range of KBC's stabiliser γ over the nodes, on the populations each node's next collision
