@@ -28,12 +28,19 @@ fn taylor_green_error<T: Real>(op: &str, n: usize, u0: f64, centred: bool) -> f6
     for _ in 0..steps {
         fluid.step().unwrap();
     }
+    vortex_error(n, u0, nu, steps, |i, j| fluid.velocity(i, j))
+}
+
+/// The relative L2 error of the velocity `u(i, j)` of an `n × n` vortex of amplitude `u0`
+/// against its exact decay after `steps` steps at viscosity `nu` (lattice units).
+fn vortex_error(n: usize, u0: f64, nu: f64, steps: u64, u: impl Fn(usize, usize) -> [f64; 2]) -> f64 {
+    let k = 2.0 * PI / n as f64;
     let d = (-2.0 * nu * k * k * steps as f64).exp();
     let (mut num, mut den) = (0.0, 0.0);
     for j in 0..n {
         for i in 0..n {
             let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
-            let u = fluid.velocity(i, j);
+            let u = u(i, j);
             let e = [-u0 * (k * x).cos() * (k * y).sin() * d, u0 * (k * x).sin() * (k * y).cos() * d];
             num += (u[0] - e[0]).powi(2) + (u[1] - e[1]).powi(2);
             den += e[0] * e[0] + e[1] * e[1];
@@ -186,19 +193,7 @@ fn scene_vortex_error<T: Real>(precision: &str) -> (f64, bool) {
     for _ in 0..steps {
         sim.step().unwrap();
     }
-    let k = 2.0 * PI / n as f64;
-    let d = (-2.0 * nu * k * k * steps as f64).exp();
-    let (mut num, mut den) = (0.0, 0.0);
-    for j in 0..n {
-        for i in 0..n {
-            let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
-            let u = sim.fluid.velocity(i, j);
-            let e = [-u0 * (k * x).cos() * (k * y).sin() * d, u0 * (k * x).sin() * (k * y).cos() * d];
-            num += (u[0] - e[0]).powi(2) + (u[1] - e[1]).powi(2);
-            den += e[0] * e[0] + e[1] * e[1];
-        }
-    }
-    ((num / den).sqrt(), centred)
+    (vortex_error(n, u0, nu, steps, |i, j| sim.fluid.velocity(i, j)), centred)
 }
 
 /// An f32 scene whose fluid allows it runs zero-centred, so `lbdem run` gets the accuracy the
