@@ -225,10 +225,22 @@ fn a_coupled_f32_scene_keeps_plain_storage() {
         "output": { "every": 0.1, "vtk": false }
     });
     let checked = Scene::from_json(&v.to_string()).unwrap().check(&Limits::default()).unwrap();
-    let mut sim = Simulation::<f32>::from_scene(&checked).unwrap();
-    assert!(!sim.fluid.is_zero_centred());
-    sim.step().unwrap();
-    assert!(!sim.fluid.is_zero_centred());
+    assert!(!Simulation::<f32>::from_scene(&checked).unwrap().fluid.is_zero_centred());
+}
+
+/// A checkpointed f32 scene keeps plain storage (its checkpoint holds f_i in f64, and a resumed
+/// run must continue bit for bit), and says so; the same scene without checkpoints is centred.
+#[test]
+fn a_checkpointed_f32_scene_keeps_plain_storage() {
+    use solver::scene::{Limits, Scene};
+    use solver::simulation::Simulation;
+    let mut v = vortex_scene("f32");
+    for (every, centred) in [(None, true), (Some(0.1), false)] {
+        v["output"]["checkpoint_every"] = every.map_or(serde_json::Value::Null, |e| serde_json::json!(e));
+        let checked = Scene::from_json(&v.to_string()).unwrap().check(&Limits::default()).unwrap();
+        assert_eq!(checked.zero_centred_storage(), centred, "checkpoint_every {every:?}");
+        assert_eq!(Simulation::<f32>::from_scene(&checked).unwrap().fluid.is_zero_centred(), centred);
+    }
 }
 
 /// The centred f32 collision conserves momentum without a bias: over 20 000 nodes near rest

@@ -23,7 +23,8 @@ mod matrix;
 /// The error targets of the answer table.
 pub const TARGETS: [f64; 3] = [0.1, 0.01, 0.001];
 
-/// An f32 point whose error exceeds its f64 twin's by this factor has hit the f32 floor.
+/// An f32 point whose error exceeds its f64 twin's by this factor has hit the f32 floor (and a
+/// 16-bit point of the storage-precision probe is no longer accurate enough).
 pub const FLOOR_FACTOR: f64 = 2.0;
 
 /// The target of f32's zero-centred storage: its error within 10 % of f64's (both carry the
@@ -98,7 +99,7 @@ pub struct PrecisionComparison {
     pub departs_at: Option<usize>,
 }
 
-/// One velocity of the f32 floor probe: the same vortex in both precisions.
+/// One velocity of the storage-precision probe: the same vortex stored in f64, f32 and 16 bits.
 #[derive(Clone, Debug, Serialize)]
 pub struct FloorPoint {
     pub n: usize,

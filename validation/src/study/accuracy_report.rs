@@ -284,8 +284,14 @@ fn floor_probe_section(points: &[FloorPoint]) -> String {
     ns.dedup();
     for n in ns {
         let at: Vec<&FloorPoint> = points.iter().filter(|p| p.n == n).collect();
-        let down_to = at.iter().filter(|p| p.u >= F32_RATIO_DOWN_TO);
-        let worst = down_to.map(|p| p.error_f32 / p.error_f64).fold(f64::NAN, f64::max);
+        let ratios: Vec<f64> =
+            at.iter().filter(|p| p.u >= F32_RATIO_DOWN_TO).map(|p| p.error_f32 / p.error_f64).collect();
+        // A failed run (NaN) or no point at all is a miss, not skipped.
+        let worst = if ratios.is_empty() || ratios.iter().any(|r| r.is_nan()) {
+            f64::NAN
+        } else {
+            ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        };
         let verdict = if worst <= F32_RATIO_TARGET { "holds" } else { "**misses**" };
         // The lowest velocity from which on (downwards) 16-bit storage stays within the floor factor.
         let f16_ok = at.iter().take_while(|p| p.error_f16 <= FLOOR_FACTOR * p.error_f64).last();
@@ -301,4 +307,25 @@ fn floor_probe_section(points: &[FloorPoint]) -> String {
     }
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(u: f64, e64: f64, e32: f64, e16: f64) -> FloorPoint {
+        FloorPoint { n: 32, u, mach: u * 3f64.sqrt(), steps: 811, error_f32: e32, error_f64: e64, error_f16: e16 }
+    }
+
+    /// The verdicts read every point down to the target's velocity: one failed run (NaN) is a
+    /// miss, not skipped; f16 holds down to the last velocity before its first miss.
+    #[test]
+    fn the_probe_verdicts_count_a_failed_run_as_a_miss() {
+        let good = [point(1e-2, 1e-3, 1.05e-3, 1.5e-3), point(1e-3, 1e-3, 1.0e-3, 3e-3), point(1e-4, 1e-3, 5e-3, 1.0)];
+        let text = floor_probe_section(&good);
+        assert!(text.contains("holds (worst 1.050)") && text.contains("down to u = 0.01"), "{text}");
+        let mut failed = good;
+        failed[1].error_f32 = f64::NAN;
+        assert!(floor_probe_section(&failed).contains("**misses**"));
+    }
 }
