@@ -49,13 +49,17 @@ pub struct SimulationState {
 }
 
 /// The fluid's state. Populations are stored as f64 whatever the run's precision (an f32
-/// value converts to f64 and back exactly).
+/// value converts to f64 and back exactly), in the run's stored form.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FluidState {
     /// Completed fluid steps.
     pub steps: u64,
     /// Bytes of one population in the run (4: f32, 8: f64).
     pub precision_bytes: u8,
+    /// Whether the populations are held zero-centred, f_i − w_i, as the run stores them (an
+    /// f32 value is exact in f64 that way, while f_i = (f_i − w_i) + w_i in f64 drops the low
+    /// bits of a tiny f_i − w_i), or as f_i.
+    pub zero_centred: bool,
     /// Post-collision populations, the buffer the next step streams from (whole buffer,
     /// halo included, in the solver's layout).
     pub populations: Vec<f64>,

@@ -17,9 +17,12 @@ use solver::scene::Scene;
 
 /// The file's first eight bytes.
 pub const MAGIC: &[u8; 8] = b"LBDEMCKP";
-/// The format version this build writes and reads.
-/// Version 2 added the moving window's travel after the steady-state filter's record.
-pub const VERSION: u32 = 2;
+/// The format version this build writes. Version 2 added the moving window's travel after the
+/// steady-state filter's record; version 3 whether the populations are held zero-centred (a
+/// flag after the fluid's precision), so that a zero-centred f32 run resumes bit for bit.
+pub const VERSION: u32 = 3;
+/// The oldest version this build reads: version 2 files hold f_i, read as plain populations.
+pub const OLDEST_READ: u32 = 2;
 /// The checkpoint's file name in a run directory.
 pub const FILE_NAME: &str = "checkpoint.bin";
 
@@ -99,8 +102,8 @@ pub fn decode(bytes: &[u8], scene: u64) -> Result<Checkpoint, String> {
     }
     let u64_at = |k: usize| u64::from_le_bytes(bytes[k..k + 8].try_into().unwrap_or([0; 8]));
     let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap_or([0; 4]));
-    if version != VERSION {
-        return Err(format!("has format version {version}; this lbdem reads version {VERSION}"));
+    if !(OLDEST_READ..=VERSION).contains(&version) {
+        return Err(format!("has format version {version}; this lbdem reads versions {OLDEST_READ} to {VERSION}"));
     }
     let written_for = u64_at(12);
     if written_for != scene {
@@ -120,7 +123,7 @@ pub fn decode(bytes: &[u8], scene: u64) -> Result<Checkpoint, String> {
     if fnv1a(body) != u64_at(28 + len as usize) {
         return Err("is corrupt: the body's checksum does not match".into());
     }
-    let mut r = Reader { bytes: body, at: 0 };
+    let mut r = Reader { bytes: body, at: 0, version };
     let fluid = r.fluid()?;
     let particles = r.opt(Reader::coupling)?;
     let steady = r.opt(|r| {
@@ -184,6 +187,7 @@ impl Writer {
     fn fluid(&mut self, s: &FluidState) {
         self.u64(s.steps);
         self.u8(s.precision_bytes);
+        self.bool(s.zero_centred);
         self.f64s(&s.populations);
         self.f64s(&s.last_source);
         self.opt(&s.force, |w, f| w.v2(*f));
@@ -295,6 +299,8 @@ impl Writer {
 struct Reader<'a> {
     bytes: &'a [u8],
     at: usize,
+    /// The file's format version.
+    version: u32,
 }
 
 type Read<T> = Result<T, String>;
@@ -369,6 +375,7 @@ impl Reader<'_> {
         Ok(FluidState {
             steps: self.u64()?,
             precision_bytes: self.u8()?,
+            zero_centred: if self.version >= 3 { self.bool()? } else { false },
             populations: self.f64s()?,
             last_source: self.f64s()?,
             force: self.opt(Reader::v2)?,

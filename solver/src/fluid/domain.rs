@@ -242,8 +242,9 @@ impl<T: Real> Fluid<T> {
         crate::checkpoint::FluidState {
             steps: self.steps,
             precision_bytes: std::mem::size_of::<T>() as u8,
-            populations: self.raw_f64(&self.src),
-            last_source: self.raw_f64(&self.dst),
+            zero_centred: self.centred,
+            populations: self.src.iter().map(|v| v.to_f64()).collect(),
+            last_source: self.dst.iter().map(|v| v.to_f64()).collect(),
             force: self.force(),
             inflow_scale: self.inflow_scale.to_f64(),
         }
@@ -267,15 +268,17 @@ impl<T: Real> Fluid<T> {
                 message: "is present in only one of the checkpoint and the scene".into(),
             });
         }
-        // Zero-centred: f − w of an f32 value held in f64 is exact, so a saved state restores
-        // exactly in either storage.
-        let (plane, off) = (self.layout.plane(), self.storage_offset());
-        let at = |k: usize| off.get(k / plane).copied().unwrap_or(0.0);
+        // The saved form's offset less this fluid's, per plane: 0 (exactly) when both store
+        // alike, so the values come back bit for bit; ±w_i (rounded once) otherwise.
+        let (plane, ours) = (self.layout.plane(), self.storage_offset());
+        let theirs = if s.zero_centred { W } else { [0.0; Q] };
+        let shift: [f64; Q] = std::array::from_fn(|i| theirs[i] - ours[i]);
+        let at = |k: usize| shift.get(k / plane).copied().unwrap_or(0.0);
         for (k, (d, v)) in self.src.iter_mut().zip(&s.populations).enumerate() {
-            *d = T::from_f64(*v - at(k));
+            *d = T::from_f64(*v + at(k));
         }
         for (k, (d, v)) in self.dst.iter_mut().zip(&s.last_source).enumerate() {
-            *d = T::from_f64(*v - at(k));
+            *d = T::from_f64(*v + at(k));
         }
         if let Some(f) = s.force {
             self.set_force(f);
@@ -283,12 +286,6 @@ impl<T: Real> Fluid<T> {
         self.inflow_scale = T::from_f64(s.inflow_scale);
         self.steps = s.steps;
         Ok(())
-    }
-
-    /// A buffer as f_i in f64 (the stored values plus the storage offset).
-    fn raw_f64(&self, buf: &[T]) -> Vec<f64> {
-        let (plane, off) = (self.layout.plane(), self.storage_offset());
-        buf.iter().enumerate().map(|(k, v)| v.to_f64() + off.get(k / plane).copied().unwrap_or(0.0)).collect()
     }
 
     /// Sets every node to the equilibrium of `state(x, y) = (ρ, u_x, u_y)`.

@@ -16,7 +16,8 @@ use crate::lattice::W;
 use crate::real::Real;
 
 /// The equilibrium's parts in the stored form (zero-centred: f_i − w_i): uncentred,
-/// even (w_iρ)(1 − 1.5u² + 4.5(e_i·u)²) and odd (3w_iρ) e_i·u; centred, even w_iδρ +
+/// even (w_iρ)(1 − 1.5u² + 4.5(e_i·u)²) and odd (3w_iρ) e_i·u (3w_i e_i·(ρu) in f32, see
+/// [`odd_from_momentum`]); centred, even w_iδρ +
 /// (w_iρ)(4.5(e_i·u)² − 1.5u²) and odd 3w_i e_i·(ρu). They round otherwise than
 /// [`crate::lattice::equilibrium`] (to a few ulps). Centred, no term of order 1 is added to the
 /// small ones, and the first-order term takes the momentum itself, not u: ρ = 1 + δρ rounded
@@ -30,20 +31,21 @@ pub(super) struct EquilibriumParts<T, V, const CENTRED: bool> {
     base: V,
     /// w_iρ for the rest, axis and diagonal weights.
     wr: [V; 3],
-    /// Uncentred: 3w_iρ (axis, diagonal; the first is unused); centred: w_iδρ (rest, axis,
-    /// diagonal).
+    /// Uncentred: 3w_iρ (axis, diagonal; the first is unused; unused in f32); centred: w_iδρ
+    /// (rest, axis, diagonal).
     aux: [V; 3],
-    /// Centred: the momentum ρu.
+    /// Centred or f32: the momentum ρu.
     j: [V; 2],
-    /// Centred: the odd parts' factors 3w_i times the scale (axis, diagonal; [`odd_factors`]).
+    /// Centred or f32: the odd parts' factors 3w_i times the scale (axis, diagonal;
+    /// [`odd_factors`]).
     odd: [T; 2],
     _t: std::marker::PhantomData<T>,
 }
 
 impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> {
-    /// From [ρ, ρ − 1], the momentum ρu and u (ρ − 1 and ρu are read only when `CENTRED`),
-    /// every part times `scale`, a power of two (exact: TRT takes twice the parts, so that its
-    /// halves (f_i ± f_ī)/2 need no product).
+    /// From [ρ, ρ − 1], the momentum ρu and u (ρ − 1 is read only when `CENTRED`, ρu only then
+    /// or in f32), every part times `scale`, a power of two (exact: TRT takes twice the parts,
+    /// so that its halves (f_i ± f_ī)/2 need no product).
     #[inline(always)]
     pub(super) fn new([rho, drho]: [V; 2], j: [V; 2], [ux, uy]: [V; 2], scale: f64) -> Self {
         debug_assert!(scale > 0.0 && scale.to_bits() & ((1 << 52) - 1) == 0, "scale {scale} is not a power of two");
@@ -87,14 +89,15 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> 
             }
         };
         let q = c(4.5) * eu2;
-        if CENTRED {
+        let even = if CENTRED { self.aux[w] + self.wr[w] * (q - self.base) } else { self.wr[w] * (self.base + q) };
+        if CENTRED || odd_from_momentum::<T>() {
             let ej = match k {
                 0 => self.j[0],
                 1 => self.j[1],
                 2 => self.j[0] + self.j[1],
                 _ => self.j[1] - self.j[0],
             };
-            (self.aux[w] + self.wr[w] * (q - self.base), V::splat(self.odd[w - 1]) * ej)
+            (even, V::splat(self.odd[w - 1]) * ej)
         } else {
             let eu = match k {
                 0 => self.ux,
@@ -102,16 +105,26 @@ impl<T: Real, V: Lanes<T>, const CENTRED: bool> EquilibriumParts<T, V, CENTRED> 
                 2 => self.ux + self.uy,
                 _ => self.uy - self.ux,
             };
-            (self.wr[w] * (self.base + q), self.aux[w] * eu)
+            (even, self.aux[w] * eu)
         }
     }
 }
 
-/// The centred odd parts' factors 3w_i for the axis and diagonal pairs, times `scale` (a power
-/// of two). The equilibrium's momentum is (2·axis + 4·diagonal)·ρu: f32's nearest 1/3 and 1/12
-/// are both 3e-8 too large, so every collision fed 3e-8·ω of extra momentum back, the same way
-/// at every node and step, and a BGK Taylor–Green vortex (τ = 0.548, 128²) gained 7e-4 of its
-/// amplitude in 13 000 steps. In f32 the diagonal factor is (scale − 2·axis)/4, exact, so the
+/// Whether the uncentred odd parts are [`odd_factors`] times e_i·(ρu), as the centred ones
+/// (f32), rather than (3w_iρ) e_i·u (f64, whose bits every check value rests on). In f32 the
+/// latter fed momentum back as the centred form's old factors did: over 200 000 nodes at
+/// u = 0.1 the mean relative momentum change per collision was 7.3e-8 (BGK), 4.7e-8 (KBC) and
+/// 9.4e-9 (TRT); from the momentum, at most 2e-9 at u = 0.01, 0.02 and 0.1.
+#[inline(always)]
+const fn odd_from_momentum<T>() -> bool {
+    std::mem::size_of::<T>() < 8
+}
+
+/// The odd parts' factors 3w_i (centred, or in f32) for the axis and diagonal pairs, times
+/// `scale` (a power of two). The equilibrium's momentum is (2·axis + 4·diagonal)·ρu: f32's
+/// nearest 1/3 and 1/12 are both 3e-8 too large, so every collision fed 3e-8·ω of extra
+/// momentum back, the same way at every node and step, and a BGK Taylor–Green vortex
+/// (τ = 0.548, 128²) gained 7e-4 of its amplitude in 13 000 steps. In f32 the diagonal factor is (scale − 2·axis)/4, exact, so the
 /// two sum to the scale. (Dividing ρu by 3 instead, rounded to nearest, leaves no bias at all,
 /// but made the 16-bit kernel 40 % slower.) f64's factors sum 2e-17 short (1e-12 after 10⁴
 /// steps): f64 keeps 3w_5 and its bits.

@@ -6,9 +6,8 @@ impl CheckedScene {
     /// Whether the run stores its populations zero-centred, f_i − w_i
     /// ([`crate::fluid::Fluid::zero_centre`]): f32 scenes whose sides are periodic or resting
     /// walls (bounce-back, shift-invariant since w_i = w_ī), without obstacles, particles or a
-    /// steady-state filter (these read and write the populations as f_i), and without
-    /// checkpoints (a checkpoint holds f_i in f64, from which a tiny f_i − w_i does not always
-    /// come back bit for bit, and a resumed run must). The others store f_i.
+    /// steady-state filter (these read and write the populations as f_i). The others store f_i.
+    /// A checkpoint holds the populations in the stored form, so a centred run resumes bitwise.
     pub fn zero_centred_storage(&self) -> bool {
         let s = &self.scene;
         let b = &s.boundaries;
@@ -17,7 +16,6 @@ impl CheckedScene {
             && s.particles.is_empty()
             && s.obstacles.is_empty()
             && s.steady.is_none()
-            && s.output.checkpoint_every.is_none()
             && [&b.west, &b.east, &b.south, &b.north].into_iter().all(plain_side)
     }
 }

@@ -3,7 +3,7 @@
 
 use solver::fluid::{Bgk, CollisionOperator, Fluid, Kbc, Mrt, SideCondition, Sides, Trt};
 use solver::initial_field::InitialField;
-use solver::lattice::CS2;
+use solver::lattice::{CS2, W};
 use solver::real::Real;
 use std::f64::consts::PI;
 
@@ -135,6 +135,19 @@ fn a_saved_state_restores_exactly_and_raw_access_switches_back_to_plain_storage(
     b.zero_centre().unwrap();
     b.import_state(&saved).unwrap();
     assert_eq!(a.populations(), b.populations());
+    // Deviations far below f32's spacing at w_i (1e-12 ≈ 2⁻⁴⁰), collided in f32 so that their
+    // low bits lie below f64's spacing at w_i: held as f_i in f64 they would lose them; the
+    // state holds them as stored.
+    let mut tiny = Fluid::<f32>::new(32, 16, op, &sides, None, None);
+    tiny.zero_centre().unwrap();
+    tiny.initialise_populations(|x, y| std::array::from_fn(|i| W[i] + 1e-12 * (1 + x + 7 * y + 3 * i) as f64));
+    for _ in 0..3 {
+        tiny.step().unwrap();
+    }
+    let mut back = Fluid::<f32>::new(32, 16, op, &sides, None, None);
+    back.zero_centre().unwrap();
+    back.import_state(&tiny.export_state()).unwrap();
+    assert!(tiny.populations() == back.populations(), "tiny deviations did not come back bit for bit");
     // A plain fluid restored from the centred one's state holds its f_i.
     let mut c = Fluid::<f32>::new(32, 16, op, &sides, None, Some([1e-6, 0.0]));
     c.import_state(&saved).unwrap();
@@ -228,22 +241,23 @@ fn a_coupled_f32_scene_keeps_plain_storage() {
     assert!(!Simulation::<f32>::from_scene(&checked).unwrap().fluid.is_zero_centred());
 }
 
-/// A checkpointed f32 scene keeps plain storage (its checkpoint holds f_i in f64, and a resumed
-/// run must continue bit for bit), and says so; the same scene without checkpoints is centred.
+/// A checkpointed f32 scene is stored zero-centred as the same scene without checkpoints (its
+/// checkpoint holds the stored values, exact in f64; the resume itself is tested with
+/// `lbdem run --resume`).
 #[test]
-fn a_checkpointed_f32_scene_keeps_plain_storage() {
+fn a_checkpointed_f32_scene_is_zero_centred_too() {
     use solver::scene::{Limits, Scene};
     use solver::simulation::Simulation;
     let mut v = vortex_scene("f32");
-    for (every, centred) in [(None, true), (Some(0.1), false)] {
+    for every in [None, Some(0.1)] {
         v["output"]["checkpoint_every"] = every.map_or(serde_json::Value::Null, |e| serde_json::json!(e));
         let checked = Scene::from_json(&v.to_string()).unwrap().check(&Limits::default()).unwrap();
-        assert_eq!(checked.zero_centred_storage(), centred, "checkpoint_every {every:?}");
-        assert_eq!(Simulation::<f32>::from_scene(&checked).unwrap().fluid.is_zero_centred(), centred);
+        assert!(checked.zero_centred_storage(), "checkpoint_every {every:?}");
+        assert!(Simulation::<f32>::from_scene(&checked).unwrap().fluid.is_zero_centred());
     }
 }
 
-/// The centred f32 collision conserves momentum without a bias: over 20 000 nodes near rest
+/// The centred f32 collision conserves momentum without a bias: over 200 000 nodes near rest
 /// (u ≈ 1e-3 in random directions, non-equilibrium parts of 1e-6), the mean relative change
 /// of the momentum along itself must vanish to within the round-off's random spread. Factors
 /// 3w_i that round the same way at every node (f32's nearest 1/3 and 1/12, both 3e-8 too large)
@@ -251,8 +265,34 @@ fn a_checkpointed_f32_scene_keeps_plain_storage() {
 /// vortex turned into 7e-4 of its amplitude; 5e-9 is a tenth of that.
 #[test]
 fn the_centred_f32_collision_adds_no_momentum_on_average() {
+    for (name, mean) in mean_momentum_change::<true>(1e-3) {
+        assert!(mean.abs() < 5e-9, "{name}: mean relative momentum change per collision {mean:e}");
+    }
+}
+
+/// The same for plain f32 storage (every coupled, inflow or obstacle scene in f32), whose odd
+/// equilibrium part was (3w_iρ) e_i·u with the same factors 3w_i: a mean of 7e-8 per BGK
+/// collision at every speed. At u = 0.01, 0.02 and 0.1 the stored values' own rounding (≈ 3e-8 of
+/// each f_i, random) spreads the mean over 200 000 nodes by about 1e-9 at 0.1 to 2e-9 at 0.01
+/// (measured: at most 2.0e-9); at u = 0.05, where the axis populations straddle 0.125 and f32's
+/// spacing doubles there, it was −1.4e-8 (a property of the storage, not of the operator).
+#[test]
+fn the_plain_f32_collision_adds_no_momentum_on_average() {
+    for u in [0.01, 0.02, 0.1] {
+        for (name, mean) in mean_momentum_change::<false>(u) {
+            assert!(mean.abs() < 5e-9, "{name}, u = {u}: mean relative momentum change per collision {mean:e}");
+        }
+    }
+}
+
+/// Random nodes per operator of [`mean_momentum_change`].
+const NODES: usize = 200_000;
+
+/// The mean relative momentum change along the momentum, per collision, of BGK, TRT and KBC in
+/// f32 (stored centred or plain) over `NODES` random nodes near equilibrium at speed `u`.
+fn mean_momentum_change<const CENTRED: bool>(u: f64) -> Vec<(&'static str, f64)> {
     use solver::fluid::collision::Collide;
-    use solver::lattice::{equilibrium, moments, W};
+    use solver::lattice::{equilibrium, moments};
     let tau = 0.548;
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     let mut uniform = move || {
@@ -263,25 +303,27 @@ fn the_centred_f32_collision_adds_no_momentum_on_average() {
     };
     type Collision = Box<dyn Fn(&mut [f32; 9])>;
     let ops: [(&str, Collision); 3] = [
-        ("bgk", Box::new(move |f| _ = Bgk::<f32>::new(tau).collide_stored::<false, true>(f, 0.0, 0.0))),
-        ("trt", Box::new(move |f| _ = Trt::<f32>::new(tau, 3.0 / 16.0).collide_stored::<false, true>(f, 0.0, 0.0))),
-        ("kbc", Box::new(move |f| _ = Kbc::<f32>::new(tau).collide_stored::<false, true>(f, 0.0, 0.0))),
+        ("bgk", Box::new(move |f| _ = Bgk::<f32>::new(tau).collide_stored::<false, CENTRED>(f, 0.0, 0.0))),
+        ("trt", Box::new(move |f| _ = Trt::<f32>::new(tau, 3.0 / 16.0).collide_stored::<false, CENTRED>(f, 0.0, 0.0))),
+        ("kbc", Box::new(move |f| _ = Kbc::<f32>::new(tau).collide_stored::<false, CENTRED>(f, 0.0, 0.0))),
     ];
+    let shift = |i: usize| if CENTRED { W[i] } else { 0.0 };
+    let mut out = Vec::new();
     for (name, collide) in &ops {
         let (mut sum, mut count) = (0.0, 0);
-        for _ in 0..20_000 {
+        for _ in 0..NODES {
             let angle = 2.0 * PI * uniform();
-            let (ux, uy) = (1e-3 * angle.cos(), 1e-3 * angle.sin());
+            let (ux, uy) = (u * angle.cos(), u * angle.sin());
             let feq = equilibrium::<f64>(1.0 + 1e-6 * (uniform() - 0.5), ux, uy);
-            let mut f: [f32; 9] = std::array::from_fn(|i| (feq[i] + 1e-6 * (uniform() - 0.5) - W[i]) as f32);
-            let stored = |f: &[f32; 9]| -> [f64; 9] { std::array::from_fn(|i| f[i] as f64 + W[i]) };
+            let mut f: [f32; 9] = std::array::from_fn(|i| (feq[i] + 1e-6 * (uniform() - 0.5) - shift(i)) as f32);
+            let stored = |f: &[f32; 9]| -> [f64; 9] { std::array::from_fn(|i| f[i] as f64 + shift(i)) };
             let (_, jx0, jy0) = moments(&stored(&f));
             collide(&mut f);
             let (_, jx1, jy1) = moments(&stored(&f));
             sum += ((jx1 - jx0) * jx0 + (jy1 - jy0) * jy0) / (jx0 * jx0 + jy0 * jy0);
             count += 1;
         }
-        let mean = sum / count as f64;
-        assert!(mean.abs() < 5e-9, "{name}: mean relative momentum change per collision {mean:e}");
+        out.push((*name, sum / count as f64));
     }
+    out
 }

@@ -218,6 +218,66 @@ fn an_f32_channel_with_an_inlet_profile_resumes_bitwise() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// A decaying Taylor–Green vortex in f32 on a periodic square: stored zero-centred (f_i − w_i,
+/// whose small values f_i in f64 would not return bit for bit), 200 steps, checkpoints every 100.
+fn vortex_scene() -> serde_json::Value {
+    serde_json::json!({
+        "name": "checkpoint-vortex-f32",
+        "lattice": { "nodes": [24, 24], "dx": 1.0e-3, "dt": 1.0e-4 },
+        "duration": 0.02,
+        "precision": "f32",
+        "fluid": { "density": 1000.0, "tau": 0.6 },
+        "collision": { "operator": "trt" },
+        "initial_field": { "type": "taylor_green", "amplitude": 0.005 },
+        "boundaries": {
+            "west": { "type": "periodic" }, "east": { "type": "periodic" },
+            "south": { "type": "periodic" }, "north": { "type": "periodic" }
+        },
+        "output": { "every": 0.001, "probes": [[0.006, 0.006]], "checkpoint_every": 0.01 }
+    })
+}
+
+#[test]
+fn a_zero_centred_f32_vortex_resumes_bitwise() {
+    let dir = temp("vortex-f32");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("scene.json");
+    std::fs::write(&file, vortex_scene().to_string()).unwrap();
+    let o = lbdem().arg("check").arg(&file).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.lines().any(|l| l.contains("storage") && l.contains("zero-centred")), "{text}");
+    straight_and_resumed_in(&dir, vortex_scene(), true, || ());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A version-2 checkpoint (before the storage flag; it held f_i) still resumes, as plain
+/// populations: the f32 channel's file with the flag taken out resumes to the same outputs.
+#[test]
+fn a_version_2_checkpoint_resumes_as_plain_populations() {
+    let dir = temp("version-2");
+    let mut v2_written = false;
+    straight_and_resumed_in(&dir, channel_scene(), true, || {
+        let path = dir.join("resumed").join("checkpoint.bin");
+        let bytes = std::fs::read(&path).unwrap();
+        // Header: magic (8), version (4), scene hash (8), body length (8); the body opens with
+        // the fluid's steps (8) and precision (1), then (version 3) the flag.
+        assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
+        assert_eq!(bytes[28 + 9], 0, "the f32 channel (an inlet) is stored plain");
+        let len = u64::from_le_bytes(bytes[20..28].try_into().unwrap()) as usize;
+        let mut body = bytes[28..28 + len].to_vec();
+        body.remove(9);
+        let mut old = bytes[..28].to_vec();
+        old[8..12].copy_from_slice(&2u32.to_le_bytes());
+        old[20..28].copy_from_slice(&(body.len() as u64).to_le_bytes());
+        old.extend_from_slice(&body);
+        old.extend_from_slice(&validation::checkpoint::fnv1a(&body).to_le_bytes());
+        std::fs::write(&path, old).unwrap();
+        v2_written = true;
+    });
+    assert!(v2_written);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 /// A channel with an interpolated cylinder under selective frequency damping (applied every
 /// 2 steps, so the checkpoint falls between applications) and a stop rule that cannot end
 /// the run early (`min_time` = duration): the filtered populations, the drag history and the filter's counter must
@@ -303,7 +363,7 @@ fn bad_checkpoints_are_refused_with_exit_2_naming_the_problem() {
     refused(&case("version", &version), None, "format version 99");
     // A checkpoint of the format before the moving window's travel (version 1).
     version[8..12].copy_from_slice(&1u32.to_le_bytes());
-    refused(&case("version-1", &version), None, "format version 1; this lbdem reads version 2");
+    refused(&case("version-1", &version), None, "format version 1; this lbdem reads versions 2 to 3");
     refused(&case("not-a-checkpoint", b"{\"hello\": 1}"), None, "is not an lbdem checkpoint");
     let mut other = channel_scene();
     other["fluid"]["tau"] = serde_json::json!(0.72);
