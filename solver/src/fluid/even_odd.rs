@@ -124,8 +124,8 @@ const fn odd_from_momentum<T>() -> bool {
 /// `scale` (a power of two). The equilibrium's momentum is (2·axis + 4·diagonal)·ρu: f32's
 /// nearest 1/3 and 1/12 are both 3e-8 too large, so every collision fed 3e-8·ω of extra
 /// momentum back, the same way at every node and step, and a BGK Taylor–Green vortex
-/// (τ = 0.548, 128²) gained 7e-4 of its amplitude in 13 000 steps. In f32 the diagonal factor is (scale − 2·axis)/4, exact, so the
-/// two sum to the scale. (Dividing ρu by 3 instead, rounded to nearest, leaves no bias at all,
+/// (τ = 0.548, 128²) gained 7e-4 of its amplitude in 13 000 steps. In f32 the diagonal factor
+/// is (scale − 2·axis)/4, exact, so the two sum to the scale. (Dividing ρu by 3 instead, rounded to nearest, leaves no bias at all,
 /// but made the 16-bit kernel 40 % slower.) f64's factors sum 2e-17 short (1e-12 after 10⁴
 /// steps): f64 keeps 3w_5 and its bits.
 #[inline(always)]
