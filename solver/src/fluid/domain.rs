@@ -268,17 +268,17 @@ impl<T: Real> Fluid<T> {
                 message: "is present in only one of the checkpoint and the scene".into(),
             });
         }
-        // The saved form's offset less this fluid's, per plane: 0 (exactly) when both store
-        // alike, so the values come back bit for bit; ±w_i (rounded once) otherwise.
+        // This fluid's offset less the saved form's, per plane: +0 when both store alike, so
+        // the values come back bit for bit (v − 0 keeps a −0); ±w_i (rounded once) otherwise.
         let (plane, ours) = (self.layout.plane(), self.storage_offset());
         let theirs = if s.zero_centred { W } else { [0.0; Q] };
-        let shift: [f64; Q] = std::array::from_fn(|i| theirs[i] - ours[i]);
+        let shift: [f64; Q] = std::array::from_fn(|i| ours[i] - theirs[i]);
         let at = |k: usize| shift.get(k / plane).copied().unwrap_or(0.0);
         for (k, (d, v)) in self.src.iter_mut().zip(&s.populations).enumerate() {
-            *d = T::from_f64(*v + at(k));
+            *d = T::from_f64(*v - at(k));
         }
         for (k, (d, v)) in self.dst.iter_mut().zip(&s.last_source).enumerate() {
-            *d = T::from_f64(*v + at(k));
+            *d = T::from_f64(*v - at(k));
         }
         if let Some(f) = s.force {
             self.set_force(f);

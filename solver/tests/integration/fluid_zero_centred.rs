@@ -148,6 +148,16 @@ fn a_saved_state_restores_exactly_and_raw_access_switches_back_to_plain_storage(
     back.zero_centre().unwrap();
     back.import_state(&tiny.export_state()).unwrap();
     assert!(tiny.populations() == back.populations(), "tiny deviations did not come back bit for bit");
+    // A plain state (a version-2 checkpoint) into centred storage: as centring the plain fluid.
+    let mut plain = Fluid::<f32>::new(32, 16, op, &sides, None, Some([1e-6, 0.0]));
+    plain.import_state(&saved).unwrap();
+    let plain_state = plain.export_state();
+    assert!(!plain_state.zero_centred);
+    plain.zero_centre().unwrap();
+    let mut centred = Fluid::<f32>::new(32, 16, op, &sides, None, Some([1e-6, 0.0]));
+    centred.zero_centre().unwrap();
+    centred.import_state(&plain_state).unwrap();
+    assert!(plain.populations() == centred.populations(), "a plain state did not centre as zero_centre does");
     // A plain fluid restored from the centred one's state holds its f_i.
     let mut c = Fluid::<f32>::new(32, 16, op, &sides, None, Some([1e-6, 0.0]));
     c.import_state(&saved).unwrap();

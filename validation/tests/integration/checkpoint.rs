@@ -218,8 +218,9 @@ fn an_f32_channel_with_an_inlet_profile_resumes_bitwise() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// A decaying Taylor–Green vortex in f32 on a periodic square: stored zero-centred (f_i − w_i,
-/// whose small values f_i in f64 would not return bit for bit), 200 steps, checkpoints every 100.
+/// A decaying Taylor–Green vortex in f32 on a periodic square: stored zero-centred (f_i − w_i),
+/// 200 steps, checkpoints every 100. At u ≈ 5e-7 (lattice) the rest populations' f_i − w_i are
+/// ≈ 1e-13, whose low bits f_i in f64 would drop (the format before version 3).
 fn vortex_scene() -> serde_json::Value {
     serde_json::json!({
         "name": "checkpoint-vortex-f32",
@@ -228,7 +229,7 @@ fn vortex_scene() -> serde_json::Value {
         "precision": "f32",
         "fluid": { "density": 1000.0, "tau": 0.6 },
         "collision": { "operator": "trt" },
-        "initial_field": { "type": "taylor_green", "amplitude": 0.005 },
+        "initial_field": { "type": "taylor_green", "amplitude": 5.0e-6 },
         "boundaries": {
             "west": { "type": "periodic" }, "east": { "type": "periodic" },
             "south": { "type": "periodic" }, "north": { "type": "periodic" }
