@@ -17,8 +17,8 @@ use crate::real::Real;
 
 /// The equilibrium's parts in the stored form (zero-centred: f_i − w_i): uncentred,
 /// even (w_iρ)(1 − 1.5u² + 4.5(e_i·u)²) and odd (3w_iρ) e_i·u (3w_i e_i·(ρu) in f32, see
-/// [`odd_from_momentum`]); centred, even w_iδρ +
-/// (w_iρ)(4.5(e_i·u)² − 1.5u²) and odd 3w_i e_i·(ρu). They round otherwise than
+/// [`odd_from_momentum`]); centred, even w_iδρ + (w_iρ)(4.5(e_i·u)² − 1.5u²) and odd
+/// 3w_i e_i·(ρu). They round otherwise than
 /// [`crate::lattice::equilibrium`] (to a few ulps). Centred, no term of order 1 is added to the
 /// small ones, and the first-order term takes the momentum itself, not u: ρ = 1 + δρ rounded
 /// to f32 carries ε ≈ 6e-8 into every u, a bias the collision fed back step after step.
@@ -125,9 +125,9 @@ const fn odd_from_momentum<T>() -> bool {
 /// nearest 1/3 and 1/12 are both 3e-8 too large, so every collision fed 3e-8·ω of extra
 /// momentum back, the same way at every node and step, and a BGK Taylor–Green vortex
 /// (τ = 0.548, 128²) gained 7e-4 of its amplitude in 13 000 steps. In f32 the diagonal factor
-/// is (scale − 2·axis)/4, exact, so the two sum to the scale. (Dividing ρu by 3 instead, rounded to nearest, leaves no bias at all,
-/// but made the 16-bit kernel 40 % slower.) f64's factors sum 2e-17 short (1e-12 after 10⁴
-/// steps): f64 keeps 3w_5 and its bits.
+/// is (scale − 2·axis)/4, exact, so the two sum to the scale. (Dividing ρu by 3 instead,
+/// rounded to nearest, leaves no bias at all, but made the 16-bit kernel 40 % slower.) f64's
+/// factors sum 2e-17 short (1e-12 after 10⁴ steps): f64 keeps 3w_5 and its bits.
 #[inline(always)]
 fn odd_factors<T: Real>(scale: f64) -> [T; 2] {
     let axis = T::from_f64(3.0 * scale * W[1]);
